@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.20)
+project(wellspaced VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(WELLSPACED_BUILD_TESTS "Build the test suite" ON)
+option(WELLSPACED_BUILD_BENCH "Build the benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+add_compile_options(-Wall -Wextra)
+
+add_subdirectory(csg)
+add_subdirectory(feature-fields)
+add_subdirectory(generator)
+add_subdirectory(plugin)
+if(WELLSPACED_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WELLSPACED_BUILD_BENCH)
+  #add_subdirectory(bench)
+endif()

@@ -1,0 +1,12 @@
+# Every dependency is a Debian 12 package (see .ci/install-deps).
+find_package(TBB REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt REQUIRED)
+# OpenVDB's find module lives beside its package files on Debian.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+if(WELLSPACED_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

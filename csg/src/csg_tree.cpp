@@ -1,0 +1,127 @@
+#include "wellspaced/csg/csg_tree.h"
+
+#include <cassert>
+
+namespace wellspaced {
+
+namespace {
+
+template <int D>
+double boxSignedDistance(const AABB<D>& b, const Vec<D>& x) {
+  // Outside: Euclidean distance to the box; inside: minus the distance to the nearest face.
+  double outside = 0, inside = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < D; ++i) {
+    const double d = std::max(b.lo[i] - x[i], x[i] - b.hi[i]);
+    if (d > 0) outside += d * d;
+    inside = std::max(inside, d);
+  }
+  return outside > 0 ? std::sqrt(outside) : std::min(inside, 0.0);
+}
+
+template <int D>
+void collectPrimitives(CsgNode<D>& node, std::vector<const CsgNode<D>*>& out) {
+  if (node.op == CsgOp::Box || node.op == CsgOp::Sphere) {
+    node.primitiveId = static_cast<int>(out.size());
+    out.push_back(&node);
+    return;
+  }
+  for (auto& c : node.children) collectPrimitives(c, out);
+}
+
+template <int D>
+AABB<D> nodeBounds(const CsgNode<D>& n) {
+  switch (n.op) {
+    case CsgOp::Box:
+      return n.box;
+    case CsgOp::Sphere:
+      return AABB<D>{n.center, n.center}.expanded(n.radius);
+    case CsgOp::Union: {
+      AABB<D> b;
+      for (const auto& c : n.children) b.extend(nodeBounds(c));
+      return b;
+    }
+    case CsgOp::Intersection: {
+      AABB<D> b = nodeBounds(n.children.front());
+      for (size_t i = 1; i < n.children.size(); ++i) b = b.intersection(nodeBounds(n.children[i]));
+      return b.empty() ? AABB<D>{} : b;
+    }
+    case CsgOp::Difference:
+      return nodeBounds(n.children.front());
+  }
+  return {};
+}
+
+template <int D>
+double nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
+  switch (n.op) {
+    case CsgOp::Box:
+    case CsgOp::Sphere:
+      return primitiveSignedDistance(n, x);
+    case CsgOp::Union: {
+      double v = std::numeric_limits<double>::infinity();
+      for (const auto& c : n.children) v = std::min(v, nodeValue(c, x));
+      return v;
+    }
+    case CsgOp::Intersection: {
+      double v = -std::numeric_limits<double>::infinity();
+      for (const auto& c : n.children) v = std::max(v, nodeValue(c, x));
+      return v;
+    }
+    case CsgOp::Difference: {
+      double v = nodeValue(n.children.front(), x);
+      for (size_t i = 1; i < n.children.size(); ++i) v = std::max(v, -nodeValue(n.children[i], x));
+      return v;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+template <int D>
+double primitiveSignedDistance(const CsgNode<D>& p, const Vec<D>& x) {
+  if (p.op == CsgOp::Sphere) return distance(x, p.center) - p.radius;
+  assert(p.op == CsgOp::Box);
+  return boxSignedDistance(p.box, x);
+}
+
+template <int D>
+CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
+  collectPrimitives(root_, primitives_);
+  bounds_ = nodeBounds(root_);
+}
+
+template <int D>
+double CsgDomain<D>::signedBound(const Vec<D>& x) const {
+  return nodeValue(root_, x);
+}
+
+template <int D>
+BoxClass CsgDomain<D>::classify(const AABB<D>& box) const {
+  const double v = signedBound(box.center());
+  const double r = box.halfDiagonal();
+  if (v > r) return BoxClass::Outside;
+  if (v < -r) return BoxClass::Inside;
+  return BoxClass::Boundary;
+}
+
+template <int D>
+double CsgDomain<D>::boundaryMeasureBound() const {
+  double sum = 0;
+  for (const auto* p : primitives_) {
+    if (p->op == CsgOp::Sphere) {
+      sum += D == 3 ? 4 * M_PI * p->radius * p->radius : 2 * M_PI * p->radius;
+    } else {
+      const Vec<D> e = p->box.extent();
+      sum += D == 3 ? 2 * (e[0] * e[1] + e[1] * e[D - 1] + e[0] * e[D - 1]) : 2 * (e[0] + e[1]);
+    }
+  }
+  return sum;
+}
+
+template class CsgDomain<2>;
+template class CsgDomain<3>;
+template double primitiveSignedDistance<2>(const CsgNode<2>&, const Vec<2>&);
+template double primitiveSignedDistance<3>(const CsgNode<3>&, const Vec<3>&);
+
+}  // namespace wellspaced

@@ -1,0 +1,123 @@
+/// @file spacing_field.h
+/// @brief Constructive feature geometry (CFG): spacing fields ls(x) built from basic feature
+///        functions max(mu, alpha * dist(x, Gamma)) super-imposed by min and scaled, each with
+///        sound bounds over boxes and a sound local Lipschitz constant.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wellspaced/csg/boundary_distance.h"
+#include "wellspaced/csg/vec.h"
+
+namespace wellspaced {
+
+/// A closed interval [lo, hi] of spacing values.
+struct Interval {
+  double lo = 0;
+  double hi = 0;
+};
+
+/// A spacing field: a positive length at every point. All methods are thread-safe (const).
+template <int D>
+class SpacingField {
+ public:
+  virtual ~SpacingField() = default;
+
+  /// The spacing at x (length units, > 0).
+  virtual double value(const Vec<D>& x) const = 0;
+  /// Sound bounds of value() over the closed box: lo <= value(x) <= hi for every x in box.
+  virtual Interval bounds(const AABB<D>& box) const = 0;
+  /// Sound Lipschitz constant of value() restricted to the closed box. Under `min`, a child that
+  /// provably never attains the minimum in the box does not count.
+  virtual double lipschitz(const AABB<D>& box) const = 0;
+  /// The largest distance to the domain boundary at which some `boundary` term of this field can
+  /// decide value() at a point of box, when values above `cap` cannot matter to the caller
+  /// (infinity: no cap). 0 when there is no boundary term. This sizes the distance grid's band.
+  virtual double boundaryReach(const AABB<D>& box, double cap) const = 0;
+  /// Give every `boundary` term its distance source (before any evaluation).
+  virtual void bindBoundary(const std::shared_ptr<const BoundaryDistance<D>>& distance) = 0;
+  /// Whether the formula contains a `boundary` term.
+  virtual bool usesBoundary() const = 0;
+  /// Smallest `size` (mu) among the `boundary` terms, times the scale factors above; infinity if
+  /// none. Used to choose the default voxel size.
+  virtual double smallestBoundarySize() const = 0;
+  /// A one-line human-readable form, e.g. "min(constant 0.05, point(size 0.002, grading 0.3))".
+  virtual std::string describe() const = 0;
+};
+
+template <int D>
+using FieldPtr = std::unique_ptr<SpacingField<D>>;
+
+/// `constant`: h everywhere. @throw std::invalid_argument unless h > 0 and finite.
+template <int D>
+FieldPtr<D> makeConstantField(double h);
+
+/// `point`: max(size, grading * ||x - at||).
+template <int D>
+FieldPtr<D> makePointFeature(const Vec<D>& at, double size, double grading);
+
+/// `segment`: max(size, grading * dist(x, [from, to])).
+template <int D>
+FieldPtr<D> makeSegmentFeature(const Vec<D>& from, const Vec<D>& to, double size, double grading);
+
+/// `sphere`: max(size, grading * | ||x - center|| - radius |) (distance to the sphere's surface).
+template <int D>
+FieldPtr<D> makeSphereFeature(const Vec<D>& center, double radius, double size, double grading);
+
+/// `box`: max(size, grading * dist(x, solid box)).
+template <int D>
+FieldPtr<D> makeBoxFeature(const AABB<D>& box, double size, double grading);
+
+/// `triangle`: max(size, grading * dist(x, triangle)); in 3D the triangle is a surface patch,
+/// in 2D a solid triangle.
+template <int D>
+FieldPtr<D> makeTriangleFeature(const std::array<Vec<D>, 3>& vertices, double size, double grading);
+
+/// `tetrahedron` (3D only): max(size, grading * dist(x, solid tetrahedron)).
+FieldPtr<3> makeTetrahedronFeature(const std::array<Vec<3>, 4>& vertices, double size,
+                                   double grading);
+
+/// `boundary`: max(size, grading * dist(x, boundary)), the distance bound later by bindBoundary.
+template <int D>
+FieldPtr<D> makeBoundaryFeature(double size, double grading);
+
+/// `plummer`: ls(r) = a N^(-1/3) (4 pi / 3)^(1/3) (1 + (r/a)^2)^(5/6), r = ||x - center||.
+/// @param stars N > 0; @param scale a > 0 (the Plummer radius)
+template <int D>
+FieldPtr<D> makePlummerField(const Vec<D>& center, double stars, double scale);
+
+/// `min`: the smallest child value (super-imposition). @throw std::invalid_argument if empty.
+template <int D>
+FieldPtr<D> makeMinField(std::vector<FieldPtr<D>> children);
+
+/// `scale`: by * child. @throw std::invalid_argument unless by > 0 and finite.
+template <int D>
+FieldPtr<D> makeScaleField(double by, FieldPtr<D> child);
+
+/// Plummer spacing ls(r) and its derivative, for a star count N and Plummer radius a.
+/// d/dr ls = N^(-1/3) (4 pi / 3)^(1/3) (5/3) (r/a) (1 + (r/a)^2)^(-1/6): the paper's constant
+/// 40 pi^(1/3) / 18 is a slip (the correct one is (5/3)(4 pi / 3)^(1/3) ~ 2.6868).
+double plummerSpacing(double r, double stars, double scale);
+double plummerSpacingDerivative(double r, double stars, double scale);
+
+/// The result of bounding a formula's Lipschitz constant over a region.
+struct LipschitzBound {
+  double alpha = 0;        ///< sound upper bound of the Lipschitz constant over the region
+  int boxesExamined = 0;   ///< boxes of the adaptive subdivision that were evaluated
+  std::string method;      ///< how it was bounded, for the report
+};
+
+/// @brief Bound the Lipschitz constant of a field over a (convex) box by adaptive subdivision:
+/// the maximum of the local bounds over a cover of the box, refining the boxes whose local
+/// bound exceeds the best found so far. Sound because a function that is L-Lipschitz on every
+/// box of a cover of a convex region is L-Lipschitz on the region.
+/// @param field the formula
+/// @param region a convex region, usually the domain's bounding box
+/// @param maxDepth subdivision depth limit (each level halves the boxes)
+template <int D>
+LipschitzBound boundLipschitz(const SpacingField<D>& field, const AABB<D>& region, int maxDepth = 8);
+
+}  // namespace wellspaced

@@ -1,0 +1,63 @@
+/// @file generate_points.h
+/// @brief The paper's Well-Spaced-Point-Generation: a balanced octree approximating g,
+///        stratified oversampling (a 1-sample by construction), and a maximal independent set of
+///        the conflict graph ||p - q|| < min(g(p), g(q)): a g-spaced (2 + alpha_g)-sample.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wellspaced/csg/csg_tree.h"
+#include "wellspaced/fields/spacing_field.h"
+
+namespace wellspaced {
+
+/// Called between units of work with the phase name and the fraction done in [0, 1].
+using ProgressFn = std::function<void(const std::string& phase, double fraction)>;
+
+struct PointGenerationOptions {
+  std::uint64_t seed = 1;      ///< the same seed gives the same points for any thread count
+  int oversampling = 2;        ///< L: L^D stratified candidates per octree leaf
+  int threads = 0;             ///< worker threads; 0: all cores
+  std::uint64_t maxPoints = 500'000'000;  ///< refuse (LimitError) before larger work
+  ProgressFn progress;         ///< optional progress callback (main thread only)
+};
+
+struct PointGenerationStats {
+  std::uint64_t octreeLeaves = 0;        ///< kept leaves (inside or crossing the domain)
+  std::uint64_t balanceSplits = 0;       ///< leaves added by the 2:1 balance
+  std::uint64_t unresolvedLeaves = 0;    ///< leaves at the depth limit still too large (0: 1-sample holds)
+  int octreeDepth = 0;
+  std::uint64_t candidatesGenerated = 0; ///< L^D per leaf
+  std::uint64_t candidates = 0;          ///< candidates inside the domain (the oversampling P)
+  std::uint64_t points = 0;              ///< seeds (the maximal independent set S)
+  std::uint64_t tiles = 0;               ///< tiles of the parallel filter
+  int tileLevel = 0;
+  double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
+  double secondsOctree = 0;
+  double secondsFilter = 0;              ///< oversampling and filtering
+};
+
+template <int D>
+struct PointGenerationResult {
+  std::vector<Vec<D>> points;   ///< the seeds, in tile (Morton) order
+  std::vector<double> spacing;  ///< g at each seed
+  PointGenerationStats stats;
+};
+
+/// @brief Generate a g-spaced (2 + alpha_g)-sample of the domain, g = scale * field.
+/// Candidates are grouped in tiles of side >= max g; tiles of the same parity class (2^D colours)
+/// cannot conflict, so each colour is filtered in parallel, each tile greedily in the priority
+/// order of its candidates (a hash of the seed and the candidate's cell). The result is the greedy
+/// maximal independent set for the order (colour, tile, priority): the same for any thread count.
+/// @param domain the CSG domain (exact membership decides which candidates are kept)
+/// @param field the spacing formula ls (bound to its distance grid if it has boundary terms)
+/// @param scale the factor of the paper's Lemma 6 (beta / alpha, or 1)
+/// @throw LimitError if the octree or the point count would exceed options.maxPoints
+template <int D>
+PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
+                                                  double scale, const PointGenerationOptions& options);
+
+}  // namespace wellspaced

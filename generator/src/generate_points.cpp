@@ -1,0 +1,307 @@
+#include "wellspaced/generator/generate_points.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include "wellspaced/errors.h"
+#include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/random.h"
+
+namespace wellspaced {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Accepted seeds near one tile, hashed in a grid per tree level: a seed q lives at the level whose
+/// cell side c satisfies c >= g(q) > c/2, so a conflict with q (closer than g(q) <= c) can only
+/// come from the cells within one side c of the query. Exact: every non-empty level is searched.
+template <int D>
+class LocalSeedIndex {
+ public:
+  LocalSeedIndex(const Vec<D>& origin, double rootSide) : origin_(origin), rootSide_(rootSide) {}
+
+  void insert(const Vec<D>& q, double g) {
+    int level = levelFor(g);
+    const std::uint64_t key = nodeKey<D>(level, mortonEncode<D>(cellOf(q, level)));
+    const std::uint32_t id = std::uint32_t(points_.size());
+    points_.push_back(q);
+    spacing_.push_back(g);
+    auto [it, inserted] = heads_.try_emplace(key, id);
+    next_.push_back(inserted ? kNone : it->second);
+    if (!inserted) it->second = id;
+    minLevel_ = std::min(minLevel_, level);
+    maxLevel_ = std::max(maxLevel_, level);
+  }
+
+  /// Whether some seed q has ||p - q|| < min(g, g(q)).
+  bool conflicts(const Vec<D>& p, double g) const {
+    for (int level = minLevel_; level <= maxLevel_; ++level) {
+      const double side = cellSide(level);
+      const double r = std::min(g, side);
+      const long last = (long(1) << level) - 1;
+      std::array<long, D> lo, hi;
+      for (int i = 0; i < D; ++i) {
+        lo[i] = std::max(0L, long(std::floor((p[i] - r - origin_[i]) / side)));
+        hi[i] = std::min(last, long(std::floor((p[i] + r - origin_[i]) / side)));
+        if (lo[i] > hi[i]) goto nextLevel;
+      }
+      {
+        ICoord<D> c;
+        for (int i = 0; i < D; ++i) c[i] = std::uint32_t(lo[i]);
+        while (true) {
+          auto it = heads_.find(nodeKey<D>(level, mortonEncode<D>(c)));
+          if (it != heads_.end()) {
+            for (std::uint32_t id = it->second; id != kNone; id = next_[id]) {
+              const double m = std::min(g, spacing_[id]);
+              if (squaredNorm(p - points_[id]) < m * m) return true;
+            }
+          }
+          int i = 0;
+          for (; i < D; ++i) {
+            if (long(c[i]) < hi[i]) {
+              ++c[i];
+              break;
+            }
+            c[i] = std::uint32_t(lo[i]);
+          }
+          if (i == D) break;
+        }
+      }
+    nextLevel:;
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  double cellSide(int level) const { return rootSide_ / double(std::uint64_t{1} << level); }
+  int levelFor(double g) const {
+    int level = int(std::floor(std::log2(rootSide_ / g)));
+    level = std::clamp(level, 0, kMaxTreeLevel);
+    while (level > 0 && cellSide(level) < g) --level;
+    while (level < kMaxTreeLevel && cellSide(level + 1) >= g) ++level;
+    return level;
+  }
+  ICoord<D> cellOf(const Vec<D>& q, int level) const {
+    const double side = cellSide(level);
+    const long last = (long(1) << level) - 1;
+    ICoord<D> c;
+    for (int i = 0; i < D; ++i)
+      c[i] = std::uint32_t(std::clamp(long(std::floor((q[i] - origin_[i]) / side)), 0L, last));
+    return c;
+  }
+
+  Vec<D> origin_;
+  double rootSide_;
+  std::vector<Vec<D>> points_;
+  std::vector<double> spacing_;
+  std::vector<std::uint32_t> next_;
+  std::unordered_map<std::uint64_t, std::uint32_t> heads_;
+  int minLevel_ = kMaxTreeLevel + 1;
+  int maxLevel_ = -1;
+};
+
+struct Candidate {
+  std::uint64_t priority;
+  std::uint64_t order;  ///< (leaf index, cell index): breaks priority ties deterministically
+  double g;
+};
+
+template <int D>
+struct Tile {
+  std::uint64_t code = 0;     ///< Morton code at the tile level
+  std::size_t leafBegin = 0;  ///< its leaves are a contiguous Morton range
+  std::size_t leafEnd = 0;
+  std::vector<Vec<D>> seeds;
+  std::vector<double> spacing;
+};
+
+}  // namespace
+
+template <int D>
+PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
+                                                  double scale, const PointGenerationOptions& options) {
+  PointGenerationResult<D> result;
+  PointGenerationStats& stats = result.stats;
+  const int L = options.oversampling;
+  const int cellsPerLeaf = int(std::lround(std::pow(L, D)));
+  auto report = [&](const char* phase, double f) {
+    if (options.progress) options.progress(phase, f);
+  };
+
+  // 1. The balanced tree approximating g.
+  auto t0 = std::chrono::steady_clock::now();
+  report("octree", 0);
+  OctreeOptions treeOptions;
+  treeOptions.oversampling = L;
+  treeOptions.threads = options.threads;
+  // A leaf holds at least one seed per ~cellsPerLeaf candidates only loosely; 4 leaves per point
+  // is far above what any spacing produces, so this limit refuses only truly oversized requests.
+  treeOptions.maxLeaves = options.maxPoints * 4;
+  const BalancedOctree<D> tree(
+      domain, [&](const AABB<D>& box) { return scale * field.bounds(box).lo; }, treeOptions);
+  const auto& leaves = tree.leaves();
+  stats.octreeLeaves = leaves.size();
+  stats.balanceSplits = tree.balanceSplits();
+  stats.unresolvedLeaves = tree.unresolvedLeaves();
+  stats.octreeDepth = tree.depth();
+  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf) * leaves.size();
+  stats.secondsOctree = secondsSince(t0);
+  if (leaves.empty()) return result;
+
+  // 2. Tiles: nodes of one level, no smaller than the largest g (so that same-colour tiles, one
+  // tile apart, cannot conflict) and no smaller than any leaf (so a leaf lies in one tile).
+  t0 = std::chrono::steady_clock::now();
+  const AABB<D> rootBox = tree.nodeBox(0, ICoord<D>{});
+  const double gMax = scale * field.bounds(rootBox).hi;
+  stats.maxSpacing = gMax;
+  int tileLevel = 0;
+  while (tileLevel < kMaxTreeLevel && tree.side(tileLevel + 1) >= gMax) ++tileLevel;
+  int minLeafLevel = kMaxTreeLevel;
+  for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
+  tileLevel = std::min(tileLevel, minLeafLevel);
+  // Enough leaves per tile that the halo exchange stays a small share of the work.
+  const double targetTiles = std::max(1.0, double(leaves.size()) / 4096.0);
+  tileLevel = std::min(tileLevel, int(std::floor(std::log2(targetTiles) / D)));
+  stats.tileLevel = tileLevel;
+
+  std::vector<Tile<D>> tiles;
+  const int tileShift = D * (kMaxTreeLevel - tileLevel);
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    const std::uint64_t code = leaves[i].code >> tileShift;
+    if (tiles.empty() || tiles.back().code != code) {
+      if (!tiles.empty()) tiles.back().leafEnd = i;
+      tiles.push_back({code, i, i, {}, {}});
+    }
+  }
+  tiles.back().leafEnd = leaves.size();
+  stats.tiles = tiles.size();
+  auto findTile = [&](std::uint64_t code) -> long {
+    auto it = std::lower_bound(tiles.begin(), tiles.end(), code,
+                               [](const Tile<D>& t, std::uint64_t c) { return t.code < c; });
+    return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
+  };
+
+  constexpr int kColours = 1 << D;
+  std::array<std::vector<std::size_t>, kColours> byColour;
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    const ICoord<D> c = mortonDecode<D>(tiles[t].code);
+    int colour = 0;
+    for (int i = 0; i < D; ++i) colour |= int(c[i] & 1) << i;
+    byColour[colour].push_back(t);
+  }
+
+  const std::uint64_t seedHash = mix64(options.seed);
+  std::vector<std::uint64_t> candidatesPerTile(tiles.size(), 0);
+
+  auto filterTile = [&](std::size_t t) {
+    Tile<D>& tile = tiles[t];
+    // Oversampling: one uniform candidate per stratified cell, kept if inside the domain.
+    std::vector<Candidate> candidates;
+    std::vector<Vec<D>> positions;
+    candidates.reserve((tile.leafEnd - tile.leafBegin) * cellsPerLeaf);
+    positions.reserve(candidates.capacity());
+    for (std::size_t li = tile.leafBegin; li < tile.leafEnd; ++li) {
+      const OctreeLeaf& leaf = leaves[li];
+      const AABB<D> box = tree.leafBox(leaf);
+      const double cell = (box.hi[0] - box.lo[0]) / L;
+      const std::uint64_t leafHash = mix64(seedHash ^ nodeKey<D>(leaf.level, leaf.code >> (D * (kMaxTreeLevel - leaf.level))));
+      for (int j = 0; j < cellsPerLeaf; ++j) {
+        std::uint64_t h = mix64(leafHash + std::uint64_t(j));
+        Vec<D> x;
+        for (int i = 0, rest = j; i < D; ++i, rest /= L) {
+          h = mix64(h);
+          x[i] = box.lo[i] + cell * ((rest % L) + unitInterval(h));
+        }
+        if (!leaf.inside && !domain.contains(x)) continue;
+        candidates.push_back({mix64(h ^ 0x5bd1e995u), (std::uint64_t(li) << 16) | std::uint64_t(j),
+                              scale * field.value(x)});
+        positions.push_back(x);
+      }
+    }
+    candidatesPerTile[t] = candidates.size();
+    std::vector<std::uint32_t> order(candidates.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const Candidate& ca = candidates[a];
+      const Candidate& cb = candidates[b];
+      return ca.priority != cb.priority ? ca.priority < cb.priority : ca.order < cb.order;
+    });
+
+    // Seeds of the already filtered neighbour tiles within gMax of this tile.
+    LocalSeedIndex<D> index(tree.rootLo(), tree.rootSide());
+    const ICoord<D> tc = mortonDecode<D>(tile.code);
+    const AABB<D> halo = tree.nodeBox(tileLevel, tc).expanded(gMax);
+    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
+      ICoord<D> n = tc;
+      bool valid = true, self = true;
+      for (int i = 0, o = offset; i < D; ++i, o /= 3) {
+        const long v = long(tc[i]) + (o % 3) - 1;
+        valid = valid && v >= 0 && v < (long(1) << tileLevel);
+        self = self && (o % 3) == 1;
+        n[i] = std::uint32_t(v);
+      }
+      if (!valid || self) continue;
+      const long nt = findTile(mortonEncode<D>(n));
+      if (nt < 0) continue;
+      const Tile<D>& other = tiles[nt];
+      for (std::size_t s = 0; s < other.seeds.size(); ++s)
+        if (halo.contains(other.seeds[s])) index.insert(other.seeds[s], other.spacing[s]);
+    }
+
+    // Greedy maximal independent set in priority order.
+    for (std::uint32_t k : order) {
+      const Vec<D>& p = positions[k];
+      const double g = candidates[k].g;
+      if (index.conflicts(p, g)) continue;
+      index.insert(p, g);
+      tile.seeds.push_back(p);
+      tile.spacing.push_back(g);
+    }
+  };
+
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  std::size_t done = 0;
+  for (int colour = 0; colour < kColours; ++colour) {
+    report("filter", double(done) / double(tiles.size()));
+    const auto& list = byColour[colour];
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) { filterTile(list[i]); },
+                        tbb::simple_partitioner());
+    });
+    done += list.size();
+  }
+  report("filter", 1);
+
+  std::size_t total = 0;
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    total += tiles[t].seeds.size();
+    stats.candidates += candidatesPerTile[t];
+  }
+  result.points.reserve(total);
+  result.spacing.reserve(total);
+  for (auto& tile : tiles) {
+    result.points.insert(result.points.end(), tile.seeds.begin(), tile.seeds.end());
+    result.spacing.insert(result.spacing.end(), tile.spacing.begin(), tile.spacing.end());
+    std::vector<Vec<D>>().swap(tile.seeds);
+    std::vector<double>().swap(tile.spacing);
+  }
+  stats.points = total;
+  stats.secondsFilter = secondsSince(t0);
+  return result;
+}
+
+template PointGenerationResult<2> generateWellSpacedPoints<2>(const CsgDomain<2>&, const SpacingField<2>&, double,
+                                                              const PointGenerationOptions&);
+template PointGenerationResult<3> generateWellSpacedPoints<3>(const CsgDomain<3>&, const SpacingField<3>&, double,
+                                                              const PointGenerationOptions&);
+
+}  // namespace wellspaced

@@ -1,0 +1,84 @@
+/// @file wellspaced.h
+/// @brief The public API: a scene in, a certified well-spaced seed set and its report out.
+///
+/// @code
+///   wellspaced::Scene scene = wellspaced::loadScene("examples/bracket.json");
+///   wellspaced::SeedSet seeds = wellspaced::generate(scene, {});
+///   wellspaced::writeSeeds(seeds, "bracket.ply");
+/// @endcode
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wellspaced/generator/generate_points.h"
+#include "wellspaced/scene.h"
+
+namespace wellspaced {
+
+constexpr const char* kVersion = "0.1.0";
+
+struct GenerateOptions {
+  std::optional<std::uint64_t> seed;   ///< overrides the scene's generator.seed
+  int threads = 0;                     ///< 0: all cores; the points never depend on it
+  std::uint64_t maxPoints = 500'000'000;  ///< refuse larger work (LimitError) before doing it
+  std::uint64_t maxVoxels = 400'000'000;  ///< refuse larger distance grids (LimitError)
+  ProgressFn progress;                 ///< optional: (phase, fraction) on the calling thread
+};
+
+/// What `generate --report` writes (the spec's "Report"), with how alpha was bounded.
+struct Report {
+  std::uint64_t points = 0;
+  double lipschitz = 0;        ///< alpha of the formula (sound upper bound)
+  std::string lipschitzMethod; ///< how alpha was bounded
+  double beta = 0;
+  double scale = 1;            ///< beta / alpha when alpha >= beta (lipschitz "scale"), else 1
+  double delta = 2;            ///< the sample guarantee 2 + alpha_g, alpha_g = scale * alpha
+  double voxelSize = 0;        ///< of the grid actually used; 0 when the formula needs no grid
+  double bandWidth = 0;        ///< half-width of the grid's band (length units)
+  std::uint64_t gridVoxels = 0;
+  std::uint64_t gridBytes = 0;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  std::string formula;         ///< the spacing formula, as understood
+  PointGenerationStats generation;
+  double secondsLipschitz = 0, secondsGrid = 0, secondsWrite = 0, secondsTotal = 0;
+};
+
+/// A generated seed set; 2D sets have z = 0.
+struct SeedSet {
+  int dimension = 3;
+  std::vector<std::array<double, 3>> points;
+  std::vector<double> spacing;  ///< g (the spacing of the conflict test) at each point
+  Report report;
+};
+
+/// @brief Run the paper's Well-Spaced-Point-Generation on a scene.
+/// Builds the distance grid if the formula has `boundary` terms (and binds it to the scene's
+/// formula, so one Scene must not be generated from two threads at once).
+/// @throw InputError if generator.lipschitz is "error" and alpha >= beta, or for a 2D scene that
+///        needs the distance grid
+/// @throw LimitError if the points or voxels would exceed the limits
+SeedSet generate(Scene& scene, const GenerateOptions& options);
+
+/// The report as JSON text (the spec's Report keys plus details).
+std::string reportToJson(const Report& report);
+
+enum class SeedFormat { Xyz, Ply };
+
+/// Format from the file name's extension (.xyz, .ply). @throw InputError for other extensions
+SeedFormat seedFormatFor(const std::string& path);
+
+/// @brief Write seeds: `.xyz` one "x y z" line per point (%.17g), `.ply` binary little-endian
+/// with double x, y, z and a double `spacing` property. Written to a temporary file in the same
+/// folder and renamed, so a failed run leaves no partial file.
+/// @throw InputError if the file cannot be written (message names it)
+void writeSeeds(const SeedSet& seeds, const std::string& path);
+
+/// @brief Write text to a file atomically (temporary file + rename). @throw InputError
+void writeFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace wellspaced

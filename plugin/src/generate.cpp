@@ -1,0 +1,113 @@
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "wellspaced/csg/voxelize.h"
+#include "wellspaced/errors.h"
+#include "wellspaced/wellspaced.h"
+
+namespace wellspaced {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The default resolution: the boundary terms' smallest size over 2.5, so the grid's error stays
+/// a few percent of the spacing the boundary term produces.
+constexpr double kVoxelsPerBoundarySize = 2.5;
+
+template <int D>
+void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options, Report& report) {
+  SpacingField<D>& field = *geometry.spacing;
+  if (!field.usesBoundary()) return;
+  if constexpr (D == 2) {
+    throw InputError(scene.file + ": /spacing: the boundary feature needs the distance grid, which exists for "
+                     "dimension 3 only so far");
+  } else {
+    const AABB<3> box = geometry.domain->bounds();
+    const double voxel = scene.grid.voxelSize ? *scene.grid.voxelSize : field.smallestBoundarySize() / kVoxelsPerBoundarySize;
+    // The band must reach as far as a boundary term can be the smallest one; beyond it the grid
+    // reads a clamped distance, which changes no value of the formula.
+    const double reach = std::min(field.boundaryReach(box, std::numeric_limits<double>::infinity()),
+                                  2 * box.halfDiagonal());
+    VoxelizeOptions vo;
+    vo.voxelSize = voxel;
+    vo.bandWidth = reach + 2 * voxel;
+    vo.maxVoxels = options.maxVoxels;
+    VoxelizeStats stats;
+    if (options.progress) options.progress("grid", 0);
+    field.bindBoundary(voxelizeDomain(*geometry.domain, vo, &stats));
+    report.voxelSize = stats.voxelSize;
+    report.bandWidth = stats.bandWidth;
+    report.gridVoxels = stats.activeVoxels;
+    report.gridBytes = stats.memoryBytes;
+  }
+}
+
+template <int D>
+SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  SeedSet out;
+  out.dimension = D;
+  Report& report = out.report;
+  report.seed = options.seed ? *options.seed : scene.generator.seed;
+  report.threads = options.threads;
+  report.beta = scene.generator.beta;
+  const SpacingField<D>& field = *geometry.spacing;
+  report.formula = field.describe();
+
+  auto t0 = std::chrono::steady_clock::now();
+  prepareGrid(scene, geometry, options, report);
+  report.secondsGrid = secondsSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  if (options.progress) options.progress("lipschitz", 0);
+  const LipschitzBound alpha = boundLipschitz(field, geometry.domain->bounds());
+  report.lipschitz = alpha.alpha;
+  report.lipschitzMethod = alpha.method;
+  report.secondsLipschitz = secondsSince(t0);
+  if (alpha.alpha >= scene.generator.beta) {
+    if (scene.generator.lipschitz == LipschitzMode::Error) {
+      std::ostringstream m;
+      m << scene.file << ": /generator/lipschitz: the formula's Lipschitz constant " << alpha.alpha
+        << " is at least beta " << scene.generator.beta << " and lipschitz is \"error\" (use \"scale\" to apply g = (beta/alpha) * spacing)";
+      throw InputError(m.str());
+    }
+    report.scale = scene.generator.beta / alpha.alpha;
+  }
+  report.delta = 2 + report.scale * report.lipschitz;
+
+  PointGenerationOptions po;
+  po.seed = report.seed;
+  po.oversampling = scene.generator.oversampling;
+  po.threads = options.threads;
+  po.maxPoints = options.maxPoints;
+  po.progress = options.progress;
+  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, field, report.scale, po);
+  report.generation = r.stats;
+  report.points = r.points.size();
+  if (report.points > options.maxPoints) {
+    throw LimitError("the scene produced " + std::to_string(report.points) + " points, more than the limit " +
+                     std::to_string(options.maxPoints));
+  }
+  out.points.resize(r.points.size());
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    out.points[i] = {0, 0, 0};
+    for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
+  }
+  out.spacing = std::move(r.spacing);
+  report.secondsTotal = secondsSince(start);
+  return out;
+}
+
+}  // namespace
+
+SeedSet generate(Scene& scene, const GenerateOptions& options) {
+  return scene.dimension == 3 ? generateIn<3>(scene, scene.geometry3, options)
+                              : generateIn<2>(scene, scene.geometry2, options);
+}
+
+}  // namespace wellspaced

@@ -1,0 +1,259 @@
+// The paper's guarantees as properties on many random scenes (Lemma 5: a g-spaced
+// (2 + alpha_g)-sample), checked independently of the generator's own conflict search.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "checks.h"
+#include "wellspaced/generator/generate_points.h"
+#include "wellspaced/generator/octree.h"
+
+namespace wellspaced {
+namespace {
+
+using test::uniformIn;
+
+template <int D>
+AABB<D> unitBox() {
+  return {Vec<D>::filled(0), Vec<D>::filled(1)};
+}
+
+template <int D>
+CsgNode<D> boxNode(const AABB<D>& b) {
+  CsgNode<D> n;
+  n.op = CsgOp::Box;
+  n.box = b;
+  return n;
+}
+template <int D>
+CsgNode<D> sphereNode(const Vec<D>& c, double r) {
+  CsgNode<D> n;
+  n.op = CsgOp::Sphere;
+  n.center = c;
+  n.radius = r;
+  return n;
+}
+template <int D>
+CsgNode<D> opNode(CsgOp op, std::vector<CsgNode<D>> children) {
+  CsgNode<D> n;
+  n.op = op;
+  n.children = std::move(children);
+  return n;
+}
+
+/// A random CSG of boxes and spheres around the unit box, never empty.
+template <int D>
+CsgNode<D> randomDomain(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  AABB<D> box;
+  for (int i = 0; i < D; ++i) {
+    box.lo[i] = 0.1 * u(rng);
+    box.hi[i] = 0.7 + 0.3 * u(rng);
+  }
+  const Vec<D> c = uniformIn(box, rng);
+  const double r = 0.15 + 0.25 * u(rng);
+  switch (rng() % 5) {
+    case 0: return boxNode(box);
+    case 1: return opNode<D>(CsgOp::Difference, {boxNode(box), sphereNode(c, r)});
+    case 2: return opNode<D>(CsgOp::Union, {boxNode(box), sphereNode(box.hi, r)});
+    case 3: return opNode<D>(CsgOp::Intersection, {boxNode(box), sphereNode(box.center(), 0.55)});
+    default: return opNode<D>(CsgOp::Union, {sphereNode(c, r), sphereNode(box.center(), 0.3)});
+  }
+}
+
+/// A random formula: a constant cap with point, segment and sphere features under min.
+template <int D>
+FieldPtr<D> randomSpacing(std::mt19937_64& rng, double cap) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<FieldPtr<D>> terms;
+  terms.push_back(makeConstantField<D>(cap));
+  const AABB<D> unit = unitBox<D>();
+  terms.push_back(makePointFeature<D>(uniformIn(unit, rng), cap * (0.2 + 0.3 * u(rng)), 0.2 + 0.8 * u(rng)));
+  if (rng() % 2)
+    terms.push_back(makeSegmentFeature<D>(uniformIn(unit, rng), uniformIn(unit, rng), cap * (0.3 + 0.3 * u(rng)),
+                                          0.3 + 0.7 * u(rng)));
+  if (rng() % 2)
+    terms.push_back(makeSphereFeature<D>(uniformIn(unit, rng), 0.2 + 0.2 * u(rng), cap * (0.3 + 0.3 * u(rng)), 0.5));
+  FieldPtr<D> f = makeMinField<D>(std::move(terms));
+  if (rng() % 3 == 0) f = makeScaleField<D>(0.8 + 0.4 * u(rng), std::move(f));
+  return f;
+}
+
+template <int D>
+struct Run {
+  std::unique_ptr<CsgDomain<D>> domain;
+  FieldPtr<D> field;
+  double alpha = 0, scale = 1;
+  PointGenerationResult<D> result;
+};
+
+template <int D>
+Run<D> runScene(std::uint64_t sceneSeed, double cap, int threads = 0, std::uint64_t seed = 7) {
+  std::mt19937_64 rng(sceneSeed);
+  Run<D> run;
+  run.domain = std::make_unique<CsgDomain<D>>(randomDomain<D>(rng));
+  run.field = randomSpacing<D>(rng, cap);
+  run.alpha = boundLipschitz(*run.field, run.domain->bounds()).alpha;
+  const double beta = 0.4;
+  run.scale = run.alpha >= beta ? beta / run.alpha : 1;
+  PointGenerationOptions o;
+  o.seed = seed;
+  o.threads = threads;
+  run.result = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+  return run;
+}
+
+template <int D>
+void checkGuarantees(const Run<D>& run, std::mt19937_64& probeRng) {
+  const auto& pts = run.result.points;
+  ASSERT_GT(pts.size(), 10u);
+  ASSERT_EQ(pts.size(), run.result.spacing.size());
+  EXPECT_EQ(run.result.stats.unresolvedLeaves, 0u);
+  // Every seed inside the domain, with the spacing of the conflict test.
+  std::vector<double> g(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    ASSERT_TRUE(run.domain->contains(pts[i])) << "seed " << i << " outside the domain";
+    g[i] = run.scale * run.field->value(pts[i]);
+    ASSERT_DOUBLE_EQ(g[i], run.result.spacing[i]);
+  }
+  // Spacing: no pair closer than min(g(p), g(q)).
+  EXPECT_GE(test::bruteForceSpacingRatio(pts, g), 1.0);
+  // Coverage (Lemma 5) in the interior: probes farther than g(x) from the boundary.
+  const double delta = 2 + run.scale * run.alpha;
+  const AABB<D> box = run.domain->bounds();
+  int probes = 0;
+  double worst = 0;
+  for (int k = 0; k < 20000 && probes < 600; ++k) {
+    const Vec<D> x = uniformIn(box, probeRng);
+    const double gx = run.scale * run.field->value(x);
+    if (run.domain->signedBound(x) > -gx) continue;
+    ++probes;
+    worst = std::max(worst, test::nearestDistance(pts, x) / gx);
+  }
+  EXPECT_GT(probes, 50);
+  EXPECT_LE(worst, delta) << "coverage ratio " << worst << " exceeds 2 + alpha_g = " << delta;
+}
+
+TEST(Generator, SpacingCoverageAndMembershipOnRandomScenes3D) {
+  std::mt19937_64 probeRng(11);
+  for (std::uint64_t s = 1; s <= 16; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkGuarantees(runScene<3>(s, 0.09), probeRng);
+  }
+}
+
+TEST(Generator, SpacingCoverageAndMembershipOnRandomScenes2D) {
+  std::mt19937_64 probeRng(12);
+  for (std::uint64_t s = 1; s <= 16; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkGuarantees(runScene<2>(100 + s, 0.03), probeRng);
+  }
+}
+
+TEST(Generator, LargeUniformSetIsSpacedByGridCheck) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  auto field = makeConstantField<3>(0.025);
+  PointGenerationOptions o;
+  o.seed = 3;
+  const auto r = generateWellSpacedPoints(cube, *field, 1.0, o);
+  ASSERT_GT(r.points.size(), 30000u);
+  EXPECT_GE(test::gridSpacingRatio(r.points, r.spacing, 0.025), 1.0);
+  // A maximal set at constant spacing h holds well over the lattice-free lower bound of points.
+  EXPECT_GT(double(r.points.size()), 0.4 / std::pow(0.025, 3));
+}
+
+TEST(Generator, SameSeedSamePointsForAnyThreadCount) {
+  const auto one = runScene<3>(5, 0.07, 1, 42);
+  const auto two = runScene<3>(5, 0.07, 2, 42);
+  ASSERT_EQ(one.result.points.size(), two.result.points.size());
+  for (std::size_t i = 0; i < one.result.points.size(); ++i) ASSERT_EQ(one.result.points[i], two.result.points[i]);
+  const auto other = runScene<3>(5, 0.07, 2, 43);
+  EXPECT_FALSE(other.result.points.size() == one.result.points.size() &&
+               other.result.points.front() == one.result.points.front());
+  const auto one2d = runScene<2>(5, 0.02, 1, 42);
+  const auto two2d = runScene<2>(5, 0.02, 2, 42);
+  ASSERT_EQ(one2d.result.points.size(), two2d.result.points.size());
+  for (std::size_t i = 0; i < one2d.result.points.size(); ++i)
+    ASSERT_EQ(one2d.result.points[i], two2d.result.points[i]);
+}
+
+template <int D>
+void checkOctree(std::uint64_t sceneSeed, double cap, int L) {
+  std::mt19937_64 rng(sceneSeed);
+  CsgDomain<D> domain(randomDomain<D>(rng));
+  FieldPtr<D> field = randomSpacing<D>(rng, cap);
+  OctreeOptions o;
+  o.oversampling = L;
+  BalancedOctree<D> tree(domain, [&](const AABB<D>& b) { return field->bounds(b).lo; }, o);
+  const auto& leaves = tree.leaves();
+  ASSERT_GT(leaves.size(), 20u);
+  ASSERT_LT(leaves.size(), 6000u);
+  EXPECT_EQ(tree.unresolvedLeaves(), 0u);
+  const double alpha = boundLipschitz(*field, domain.bounds()).alpha;
+  std::vector<AABB<D>> boxes;
+  for (const auto& leaf : leaves) boxes.push_back(tree.leafBox(leaf));
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    ASSERT_TRUE(i == 0 || leaves[i - 1].code < leaves[i].code) << "leaves not in Morton order";
+    const AABB<D>& b = boxes[i];
+    EXPECT_NE(domain.classify(b), BoxClass::Outside);
+    const double s = b.hi[0] - b.lo[0];
+    // Leaf-size bounds: every cell's diameter is below g anywhere in the leaf (the 1-sample)...
+    double gMin = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 16; ++k) gMin = std::min(gMin, field->value(uniformIn(b, rng)));
+    EXPECT_GE(gMin, std::sqrt(double(D)) * s / L * (1 - 1e-12));
+    // ...and leaves are not needlessly small: a leaf was split from a parent too large for g, or
+    // to balance a neighbour; by Lipschitz continuity (Bern-Eppstein-Gilbert) both keep g/s bounded.
+    const double bound = 4 * std::sqrt(double(D)) * (2.0 / L + 2 * alpha) * 2;
+    EXPECT_LE(gMin / s, bound);
+    if (leaves[i].inside) EXPECT_EQ(domain.classify(b), BoxClass::Inside);
+  }
+  // 2:1 balance, brute force over all pairs of leaves that touch (face, edge or corner).
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      bool touch = true;
+      for (int k = 0; k < D; ++k)
+        touch = touch && boxes[i].lo[k] <= boxes[j].hi[k] + 1e-12 && boxes[j].lo[k] <= boxes[i].hi[k] + 1e-12;
+      if (touch) ASSERT_LE(std::abs(int(leaves[i].level) - int(leaves[j].level)), 1) << "leaves " << i << ", " << j;
+    }
+  // findLeaf agrees with the boxes.
+  for (int k = 0; k < 200; ++k) {
+    const long i = long(rng() % leaves.size());
+    const long found = tree.findLeaf(uniformIn(boxes[i], rng));
+    EXPECT_EQ(found, i);
+  }
+}
+
+TEST(Octree, BalancedLeafSizesTrackSpacing3D) {
+  for (std::uint64_t s = 1; s <= 6; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkOctree<3>(200 + s, 0.2, 2);
+  }
+  checkOctree<3>(300, 0.3, 3);
+}
+
+TEST(Octree, BalancedLeafSizesTrackSpacing2D) {
+  for (std::uint64_t s = 1; s <= 6; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkOctree<2>(400 + s, 0.05, 2);
+  }
+}
+
+TEST(Octree, ConstantSpacingGivesUniformLeaves) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  OctreeOptions o;
+  BalancedOctree<3> tree(cube, [](const AABB<3>&) { return 0.1; }, o);
+  // Split while sqrt(3) s / 2 > 0.1: s = 1/16 is the first side below 0.1155.
+  EXPECT_EQ(tree.leaves().size(), 4096u);
+  for (const auto& leaf : tree.leaves()) EXPECT_EQ(leaf.level, 4);
+  EXPECT_EQ(tree.balanceSplits(), 0u);
+}
+
+TEST(Octree, RefusesBeyondTheLeafLimit) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  OctreeOptions o;
+  o.maxLeaves = 1000;
+  EXPECT_THROW(BalancedOctree<3>(cube, [](const AABB<3>&) { return 0.01; }, o), LimitError);
+}
+
+}  // namespace
+}  // namespace wellspaced
