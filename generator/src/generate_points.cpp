@@ -124,6 +124,40 @@ struct Tile {
   std::vector<double> spacing;
 };
 
+std::string formatCount(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", n);
+  return buf;
+}
+
+/// A lower bound of the size of any maximal g-spaced set (a (2 + alpha)-sample with
+/// alpha <= sqrt(2) - 1): every ball of radius (2 + sqrt(2) - 1) g holds a point, so a box of
+/// volume V that is inside the domain, with g <= h on it, holds at least about V / ball(2.5 h)
+/// points. Summed over the boxes of a coarse, fixed subdivision; cheap and made before any work.
+template <int D>
+double estimatePointsLowerBound(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale) {
+  const AABB<D> bounds = domain.bounds();
+  const double side = bounds.maxExtent();
+  constexpr int kCells = D == 3 ? 16 : 64;
+  const double cell = side / kCells;
+  const double ballFactor = D == 3 ? 4.0 / 3.0 * M_PI : M_PI;
+  double total = 0;
+  std::array<int, D> c{};
+  while (true) {
+    AABB<D> box;
+    for (int i = 0; i < D; ++i) {
+      box.lo[i] = bounds.lo[i] + cell * c[i];
+      box.hi[i] = box.lo[i] + cell;
+    }
+    if (domain.classify(box) == BoxClass::Inside)
+      total += box.volume() / (ballFactor * std::pow(2.5 * scale * field.bounds(box).hi, D));
+    int i = 0;
+    for (; i < D && ++c[i] == kCells; ++i) c[i] = 0;
+    if (i == D) break;
+  }
+  return total;
+}
+
 }  // namespace
 
 template <int D>
@@ -137,14 +171,19 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
     if (options.progress) options.progress(phase, f);
   };
 
+  const double atLeast = estimatePointsLowerBound(domain, field, scale);
+  if (atLeast > double(options.maxPoints))
+    throw LimitError("the spacing needs at least about " + formatCount(atLeast) + " points, more than the limit " +
+                     formatCount(double(options.maxPoints)) + "; coarsen the spacing or raise the point limit");
+
   // 1. The balanced tree approximating g.
   auto t0 = std::chrono::steady_clock::now();
   report("octree", 0);
   OctreeOptions treeOptions;
   treeOptions.oversampling = L;
   treeOptions.threads = options.threads;
-  // A leaf holds at least one seed per ~cellsPerLeaf candidates only loosely; 4 leaves per point
-  // is far above what any spacing produces, so this limit refuses only truly oversized requests.
+  // Measured: under one leaf per point at L = 2 (about 28 candidates per point); 4 leaves per
+  // point is far above what any spacing produces, so this refuses only oversized requests.
   treeOptions.maxLeaves = options.maxPoints * 4;
   const BalancedOctree<D> tree(
       domain, [&](const AABB<D>& box) { return scale * field.bounds(box).lo; }, treeOptions);
@@ -168,8 +207,9 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   int minLeafLevel = kMaxTreeLevel;
   for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
   tileLevel = std::min(tileLevel, minLeafLevel);
-  // Enough leaves per tile that the halo exchange stays a small share of the work.
-  const double targetTiles = std::max(1.0, double(leaves.size()) / 4096.0);
+  // Enough leaves per tile that the halo exchange stays a small share of the work, and enough
+  // tiles that every colour keeps the workers busy (this never depends on the thread count).
+  const double targetTiles = std::max(64.0, double(leaves.size()) / 1024.0);
   tileLevel = std::min(tileLevel, int(std::floor(std::log2(targetTiles) / D)));
   stats.tileLevel = tileLevel;
 

@@ -92,7 +92,15 @@ BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& 
         if (gLowerBound(box) < threshold) decision[i] = level < kMaxTreeLevel ? 1 : 2;
       });
     });
+    // Refuse before allocating the next level.
+    const std::uint64_t splits = std::uint64_t(std::count(decision.begin(), decision.end(), std::uint8_t{1}));
+    const std::uint64_t leavesSoFar = leafCount + frontier.size() - splits;
+    if (leavesSoFar + splits * kChildren > options.maxLeaves)
+      throw LimitError("the spacing needs more than " + formatCount(double(leavesSoFar + splits * kChildren)) +
+                       " octree leaves, more than the limit " + formatCount(double(options.maxLeaves)) +
+                       "; coarsen the spacing or raise the point limit");
     std::vector<std::uint64_t> next;
+    next.reserve(splits * kChildren);
     for (std::size_t i = 0; i < frontier.size(); ++i) {
       if (decision[i] == 2) ++unresolved_;
       if (decision[i] != 1) {
@@ -102,11 +110,6 @@ BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& 
       makeInternal(level, frontier[i]);
       for (int c = 0; c < kChildren; ++c) next.push_back(frontier[i] << D | std::uint64_t(c));
     }
-    if (leafCount + next.size() > options.maxLeaves)
-      throw LimitError("the spacing needs more than " + formatCount(double(leafCount + next.size())) +
-                       " octree leaves, more than the limit " + formatCount(double(options.maxLeaves)) +
-                       " (about " + formatCount(double(options.maxLeaves) / 3) +
-                       " points); coarsen the spacing or raise the limit");
     depth_ = std::max(depth_, level);
     frontier.swap(next);
   }

@@ -44,7 +44,7 @@ class TerminalProgress {
 };
 
 int runGenerate(const std::string& scenePath, const std::string& output, const std::string& reportPath,
-                const std::optional<std::uint64_t>& seed, int threads, bool quiet) {
+                const std::optional<std::uint64_t>& seed, int threads, std::uint64_t maxPoints, bool quiet) {
   using namespace wellspaced;
   seedFormatFor(output);  // refuse a bad output name before any work
   Scene scene = loadScene(scenePath);
@@ -52,6 +52,7 @@ int runGenerate(const std::string& scenePath, const std::string& output, const s
   GenerateOptions options;
   options.seed = seed;
   options.threads = threads;
+  options.maxPoints = maxPoints;
   options.progress = [&](const std::string& phase, double f) { progress(phase, f); };
   SeedSet seeds = generate(scene, options);
   progress("write", 0);
@@ -80,6 +81,7 @@ int main(int argc, char** argv) {
   std::string scenePath, output, reportPath;
   std::optional<std::uint64_t> seed;
   int threads = 0;
+  std::uint64_t maxPoints = wellspaced::GenerateOptions{}.maxPoints;
   bool quiet = false;
   CLI::App* gen = app.add_subcommand("generate", "generate a well-spaced seed set from a scene");
   gen->add_option("scene", scenePath, "scene file (wellspaced-scene/1 JSON)")->required();
@@ -87,6 +89,8 @@ int main(int argc, char** argv) {
   gen->add_option("--report", reportPath, "write the report (JSON) here");
   gen->add_option("--seed", seed, "random seed (overrides the scene's generator.seed)");
   gen->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  gen->add_option("--max-points", maxPoints, "refuse scenes that need more points (default 1e8)")
+      ->check(CLI::PositiveNumber);
   gen->add_flag("-q,--quiet", quiet, "no progress or summary on the terminal");
 
   try {
@@ -96,7 +100,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    if (gen->parsed()) return runGenerate(scenePath, output, reportPath, seed, threads, quiet);
+    if (gen->parsed()) return runGenerate(scenePath, output, reportPath, seed, threads, maxPoints, quiet);
   } catch (const wellspaced::InputError& e) {
     std::fprintf(stderr, "wellspaced: error: %s\n", e.what());
     return 1;

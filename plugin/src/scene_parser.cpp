@@ -37,7 +37,7 @@ std::string describeValue(const Json& v) {
     case Json::value_t::boolean: return v.get<bool>() ? "true" : "false";
     case Json::value_t::string: return "the string \"" + v.get<std::string>() + "\"";
     case Json::value_t::array: return "an array of " + std::to_string(v.size()) + (v.size() == 1 ? " entry" : " entries");
-    case Json::value_t::object: return "an object";
+    case Json::value_t::object: return "an object with " + std::to_string(v.size()) + (v.size() == 1 ? " key" : " keys");
     case Json::value_t::number_integer:
     case Json::value_t::number_unsigned:
     case Json::value_t::number_float: return formatNumber(v.get<double>());
@@ -318,6 +318,11 @@ Scene parseScene(const std::string& text, const std::string& file) {
     const auto colon = detail.find(": ", detail.find("parse error"));
     if (colon != std::string::npos) detail = detail.substr(colon + 2);
     throw InputError(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": not valid JSON: " + detail);
+  } catch (const Json::exception& e) {  // e.g. a number too large for a double
+    std::string detail = e.what();
+    const auto bracket = detail.find("] ");
+    if (bracket != std::string::npos) detail = detail.substr(bracket + 2);
+    throw InputError(file + ": not valid JSON: " + detail);
   }
   const Node root(json, "", file);
   root.requireObject({"format", "dimension", "domain", "spacing", "generator", "grid"});

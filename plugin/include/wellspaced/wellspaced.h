@@ -24,7 +24,7 @@ constexpr const char* kVersion = "0.1.0";
 struct GenerateOptions {
   std::optional<std::uint64_t> seed;   ///< overrides the scene's generator.seed
   int threads = 0;                     ///< 0: all cores; the points never depend on it
-  std::uint64_t maxPoints = 500'000'000;  ///< refuse larger work (LimitError) before doing it
+  std::uint64_t maxPoints = 100'000'000;  ///< refuse larger work (LimitError) before doing it
   std::uint64_t maxVoxels = 400'000'000;  ///< refuse larger distance grids (LimitError)
   ProgressFn progress;                 ///< optional: (phase, fraction) on the calling thread
 };

@@ -21,7 +21,7 @@ struct PointGenerationOptions {
   std::uint64_t seed = 1;      ///< the same seed gives the same points for any thread count
   int oversampling = 2;        ///< L: L^D stratified candidates per octree leaf
   int threads = 0;             ///< worker threads; 0: all cores
-  std::uint64_t maxPoints = 500'000'000;  ///< refuse (LimitError) before larger work
+  std::uint64_t maxPoints = 100'000'000;  ///< refuse (LimitError) before larger work
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 

@@ -1,0 +1,186 @@
+// The command-line tool as a user meets it: exit codes, messages naming the file, no partial
+// output, identical files for any thread count, and files that other readers accept.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("wellspaced-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(WELLSPACED_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Outcome o;
+    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    o.out = readFile(out);
+    o.err = readFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return o;
+  }
+  std::string example(const char* name) { return std::string(WELLSPACED_SOURCE_DIR) + "/examples/" + name; }
+  fs::path write(const char* name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::vector<std::string> entries() {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("generate").code, 2);
+  EXPECT_EQ(run("generate " + example("uniform-cube.json")).code, 2);  // no -o
+  EXPECT_EQ(run("frobnicate x").code, 2);
+  EXPECT_EQ(run("generate " + example("uniform-cube.json") + " -o x.ply --threads -3").code, 2);
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  const Outcome v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out, "wellspaced 0.1.0\n");
+  const Outcome h = run("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("generate"), std::string::npos);
+  const Outcome gh = run("generate --help");
+  EXPECT_EQ(gh.code, 0);
+  EXPECT_NE(gh.out.find("--quiet"), std::string::npos);
+}
+
+TEST_F(Cli, BadSceneExitsWithOneNamesTheFileAndWritesNothing) {
+  const fs::path scene = write("bad.json", R"({"domain": {"sphere": {"center": [0,0,0], "radius": -1}},
+                                               "spacing": {"constant": 0.1}})");
+  const fs::path out = dir_ / "seeds.ply";
+  const Outcome o = run("generate " + scene.string() + " -o " + out.string() + " --report " + (dir_ / "r.json").string());
+  EXPECT_EQ(o.code, 1);
+  EXPECT_EQ(o.err, "wellspaced: error: " + scene.string() + ": /domain/sphere/radius: expected a positive number, got -1\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"bad.json"});
+}
+
+TEST_F(Cli, MissingSceneAndBadOutputName) {
+  const Outcome missing = run("generate " + (dir_ / "none.json").string() + " -o " + (dir_ / "s.ply").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_EQ(missing.err, "wellspaced: error: " + (dir_ / "none.json").string() +
+                             ": cannot read the file (No such file or directory)\n");
+  const Outcome ext = run("generate " + example("uniform-cube.json") + " -o " + (dir_ / "s.vtk").string());
+  EXPECT_EQ(ext.code, 1);
+  EXPECT_EQ(ext.err, "wellspaced: error: " + (dir_ / "s.vtk").string() +
+                         ": expected an output name ending in .xyz or .ply, got \".vtk\"\n");
+  const Outcome dir = run("generate " + example("graded-bracket.json") + " -q -o " + (dir_ / "no/such/dir/s.ply").string());
+  EXPECT_EQ(dir.code, 1);
+  EXPECT_NE(dir.err.find((dir_ / "no/such/dir/s.ply").string() + ": cannot write the file"), std::string::npos);
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(Cli, LimitsAreRefusedBeforeWork) {
+  const fs::path scene = write("huge.json", R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,1]}},
+                                                "spacing": {"constant": 0.0001}})");
+  const Outcome o = run("generate " + scene.string() + " -q -o " + (dir_ / "s.ply").string());
+  EXPECT_EQ(o.code, 1);
+  EXPECT_EQ(o.err, "wellspaced: refused: the spacing needs at least about 1e+10 points, more than the limit "
+                   "1e+08; coarsen the spacing or raise the point limit\n");
+  // A scene within the estimate but beyond a small limit is refused by the octree's count.
+  const Outcome small = run("generate " + example("graded-bracket.json") + " -q --max-points 2000 -o " +
+                            (dir_ / "s.ply").string());
+  EXPECT_EQ(small.code, 1);
+  EXPECT_EQ(small.err.rfind("wellspaced: refused: the spacing needs more than ", 0), 0u) << small.err;
+  EXPECT_EQ(entries(), std::vector<std::string>{"huge.json"});
+}
+
+TEST_F(Cli, SameSeedSameFilesForAnyThreadCount) {
+  const std::string scene = example("graded-bracket.json");
+  for (const char* ext : {"ply", "xyz"}) {
+    const fs::path a = dir_ / (std::string("one.") + ext), b = dir_ / (std::string("two.") + ext);
+    ASSERT_EQ(run("generate " + scene + " -q --threads 1 -o " + a.string()).code, 0);
+    ASSERT_EQ(run("generate " + scene + " -q --threads 2 -o " + b.string()).code, 0);
+    const std::string fa = readFile(a), fb = readFile(b);
+    EXPECT_GT(fa.size(), 10000u);
+    EXPECT_TRUE(fa == fb) << ext << " files differ between 1 and 2 threads";
+  }
+  const fs::path c = dir_ / "other.ply";
+  ASSERT_EQ(run("generate " + scene + " -q --seed 99 -o " + c.string()).code, 0);
+  EXPECT_FALSE(readFile(c) == readFile(dir_ / "one.ply"));
+}
+
+TEST_F(Cli, ReportHasTheSpecKeysAndQuietIsSilent) {
+  const fs::path out = dir_ / "s.xyz", report = dir_ / "r.json";
+  const Outcome o = run("generate " + example("graded-bracket.json") + " --quiet -o " + out.string() + " --report " +
+                        report.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(o.err, "");
+  EXPECT_EQ(o.out, "");
+  const auto r = nlohmann::json::parse(readFile(report));
+  for (const char* key : {"points", "lipschitz", "beta", "scale", "delta", "voxel_size", "octree_leaves", "candidates", "seconds"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  // The scene's formula: grading 0.4 is the largest, beta 0.35: scaled by 0.35 / 0.4.
+  EXPECT_DOUBLE_EQ(r["lipschitz"].get<double>(), 0.4);
+  EXPECT_NEAR(r["scale"].get<double>(), 0.875, 1e-12);
+  EXPECT_NEAR(r["delta"].get<double>(), 2.35, 1e-12);
+  std::size_t lines = 0;
+  std::ifstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    double x, y, z;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf %lf", &x, &y, &z), 3) << line;
+    ++lines;
+  }
+  EXPECT_EQ(lines, r["points"].get<std::size_t>());
+  EXPECT_GT(r["candidates"].get<double>(), r["points"].get<double>());
+}
+
+TEST_F(Cli, PlyIsReadByAnIndependentReader) {
+  const char* python = "/usr/bin/python3";
+  if (std::system((std::string(python) + " -c 'import meshio' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "Debian's python3-meshio is not installed";
+  const fs::path ply = dir_ / "s.ply", xyz = dir_ / "s.xyz";
+  ASSERT_EQ(run("generate " + example("graded-bracket.json") + " -q -o " + ply.string()).code, 0);
+  ASSERT_EQ(run("generate " + example("graded-bracket.json") + " -q -o " + xyz.string()).code, 0);
+  const fs::path script = write("read.py",
+                                "import sys, meshio, numpy\n"
+                                "m = meshio.read(sys.argv[1])\n"
+                                "x = numpy.loadtxt(sys.argv[2])\n"
+                                "assert m.points.shape == x.shape, (m.points.shape, x.shape)\n"
+                                "assert (m.points == x).all()\n"
+                                "assert (m.point_data['spacing'] > 0).all()\n"
+                                "print(len(x))\n");
+  const std::string cmd = std::string(python) + " " + script.string() + " " + ply.string() + " " + xyz.string() +
+                          " > " + (dir_ / "py.txt").string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << readFile(dir_ / "py.txt");
+  EXPECT_GT(std::stoul(readFile(dir_ / "py.txt")), 10000u);
+}
+
+}  // namespace
