@@ -81,6 +81,8 @@ FieldPtr<3> makeTetrahedronFeature(const std::array<Vec<3>, 4>& vertices, double
                                    double grading);
 
 /// `boundary`: max(size, grading * dist(x, boundary)), the distance bound later by bindBoundary.
+/// value() throws std::logic_error before bindBoundary; bounds() and lipschitz() stay sound
+/// without it ([size, infinity) and grading).
 template <int D>
 FieldPtr<D> makeBoundaryFeature(double size, double grading);
 
@@ -99,7 +101,7 @@ FieldPtr<D> makeScaleField(double by, FieldPtr<D> child);
 
 /// Plummer spacing ls(r) and its derivative, for a star count N and Plummer radius a.
 /// d/dr ls = N^(-1/3) (4 pi / 3)^(1/3) (5/3) (r/a) (1 + (r/a)^2)^(-1/6): the paper's constant
-/// 40 pi^(1/3) / 18 is a slip (the correct one is (5/3)(4 pi / 3)^(1/3) ~ 2.6868).
+/// 40 pi^(1/3) / 18 is a slip (the correct one is (5/3)(4 pi / 3)^(1/3) ~ 2.6867).
 double plummerSpacing(double r, double stars, double scale);
 double plummerSpacingDerivative(double r, double stars, double scale);
 
