@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <unordered_map>
 
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
@@ -26,17 +25,24 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 template <int D>
 class LocalSeedIndex {
  public:
-  LocalSeedIndex(const Vec<D>& origin, double rootSide) : origin_(origin), rootSide_(rootSide) {}
+  LocalSeedIndex(const Vec<D>& origin, double rootSide) : origin_(origin), rootSide_(rootSide) { grow(); }
 
   void insert(const Vec<D>& q, double g) {
     int level = levelFor(g);
-    const std::uint64_t key = nodeKey<D>(level, mortonEncode<D>(cellOf(q, level)));
+    const std::uint64_t key = cellKey(level, cellOf(q, level));
     const std::uint32_t id = std::uint32_t(points_.size());
     points_.push_back(q);
     spacing_.push_back(g);
-    auto [it, inserted] = heads_.try_emplace(key, id);
-    next_.push_back(inserted ? kNone : it->second);
-    if (!inserted) it->second = id;
+    if (2 * (used_ + 1) > slots_.size()) grow();
+    Slot& slot = probe(key);
+    if (slot.key == 0) {
+      slot.key = key;
+      ++used_;
+      next_.push_back(kNone);
+    } else {
+      next_.push_back(slot.head);
+    }
+    slot.head = id;
     minLevel_ = std::min(minLevel_, level);
     maxLevel_ = std::max(maxLevel_, level);
   }
@@ -48,46 +54,60 @@ class LocalSeedIndex {
       const double r = std::min(g, side);
       const long last = (long(1) << level) - 1;
       std::array<long, D> lo, hi;
+      ICoord<D> own;
+      bool empty = false;
       for (int i = 0; i < D; ++i) {
-        lo[i] = std::max(0L, long(std::floor((p[i] - r - origin_[i]) / side)));
-        hi[i] = std::min(last, long(std::floor((p[i] + r - origin_[i]) / side)));
-        if (lo[i] > hi[i]) goto nextLevel;
+        const double t = p[i] - origin_[i];
+        lo[i] = std::max(0L, long(std::floor((t - r) / side)));
+        hi[i] = std::min(last, long(std::floor((t + r) / side)));
+        own[i] = std::uint32_t(std::clamp(long(std::floor(t / side)), lo[i], hi[i]));
+        empty = empty || lo[i] > hi[i];
       }
-      {
-        ICoord<D> c;
-        for (int i = 0; i < D; ++i) c[i] = std::uint32_t(lo[i]);
-        while (true) {
-          auto it = heads_.find(nodeKey<D>(level, mortonEncode<D>(c)));
-          if (it != heads_.end()) {
-            for (std::uint32_t id = it->second; id != kNone; id = next_[id]) {
-              const double m = std::min(g, spacing_[id]);
-              if (squaredNorm(p - points_[id]) < m * m) return true;
-            }
+      if (empty) continue;
+      // The cell holding p first: most rejected candidates conflict with a seed there.
+      if (cellConflicts(level, own, p, g)) return true;
+      ICoord<D> c;
+      for (int i = 0; i < D; ++i) c[i] = std::uint32_t(lo[i]);
+      while (true) {
+        if (c != own && cellConflicts(level, c, p, g)) return true;
+        int i = 0;
+        for (; i < D; ++i) {
+          if (long(c[i]) < hi[i]) {
+            ++c[i];
+            break;
           }
-          int i = 0;
-          for (; i < D; ++i) {
-            if (long(c[i]) < hi[i]) {
-              ++c[i];
-              break;
-            }
-            c[i] = std::uint32_t(lo[i]);
-          }
-          if (i == D) break;
+          c[i] = std::uint32_t(lo[i]);
         }
+        if (i == D) break;
       }
-    nextLevel:;
     }
     return false;
   }
 
  private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
+  bool cellConflicts(int level, const ICoord<D>& c, const Vec<D>& p, double g) const {
+    const Slot& slot = probe(cellKey(level, c));
+    for (std::uint32_t id = slot.key != 0 ? slot.head : kNone; id != kNone; id = next_[id]) {
+      const double m = std::min(g, spacing_[id]);
+      if (squaredNorm(p - points_[id]) < m * m) return true;
+    }
+    return false;
+  }
+  // Cells of levels up to 19 have coordinates below 2^19, so (level + 1, coordinates) packs into
+  // 62 bits. A seed whose g is below the level-19 side still sits in a cell no smaller than g.
+  static constexpr int kMaxIndexLevel = 19;
+  static std::uint64_t cellKey(int level, const ICoord<D>& c) {
+    std::uint64_t key = std::uint64_t(level + 1) << 57;
+    for (int i = 0; i < D; ++i) key |= std::uint64_t(c[i]) << (19 * i);
+    return key;
+  }
   double cellSide(int level) const { return rootSide_ / double(std::uint64_t{1} << level); }
   int levelFor(double g) const {
     int level = int(std::floor(std::log2(rootSide_ / g)));
-    level = std::clamp(level, 0, kMaxTreeLevel);
+    level = std::clamp(level, 0, kMaxIndexLevel);
     while (level > 0 && cellSide(level) < g) --level;
-    while (level < kMaxTreeLevel && cellSide(level + 1) >= g) ++level;
+    while (level < kMaxIndexLevel && cellSide(level + 1) >= g) ++level;
     return level;
   }
   ICoord<D> cellOf(const Vec<D>& q, int level) const {
@@ -99,19 +119,36 @@ class LocalSeedIndex {
     return c;
   }
 
+  // Open addressing with linear probing; key 0 marks an empty slot (node keys are never 0).
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t head = kNone;
+  };
+  Slot& probe(std::uint64_t key) const {
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t i = mix64(key) & mask;; i = (i + 1) & mask)
+      if (slots_[i].key == key || slots_[i].key == 0) return slots_[i];
+  }
+  void grow() {
+    std::vector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()));
+    old.swap(slots_);
+    for (const Slot& s : old)
+      if (s.key != 0) probe(s.key) = s;
+  }
+
   Vec<D> origin_;
   double rootSide_;
   std::vector<Vec<D>> points_;
   std::vector<double> spacing_;
   std::vector<std::uint32_t> next_;
-  std::unordered_map<std::uint64_t, std::uint32_t> heads_;
-  int minLevel_ = kMaxTreeLevel + 1;
+  mutable std::vector<Slot> slots_;
+  std::size_t used_ = 0;
+  int minLevel_ = kMaxIndexLevel + 1;
   int maxLevel_ = -1;
 };
 
 struct Candidate {
   std::uint64_t priority;
-  std::uint64_t order;  ///< (leaf index, cell index): breaks priority ties deterministically
   double g;
 };
 
@@ -262,19 +299,19 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
           x[i] = box.lo[i] + cell * ((rest % L) + unitInterval(h));
         }
         if (!leaf.inside && !domain.contains(x)) continue;
-        candidates.push_back({mix64(h ^ 0x5bd1e995u), (std::uint64_t(li) << 16) | std::uint64_t(j),
-                              scale * field.value(x)});
+        candidates.push_back({mix64(h ^ 0x5bd1e995u), scale * field.value(x)});
         positions.push_back(x);
       }
     }
     candidatesPerTile[t] = candidates.size();
-    std::vector<std::uint32_t> order(candidates.size());
-    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-      const Candidate& ca = candidates[a];
-      const Candidate& cb = candidates[b];
-      return ca.priority != cb.priority ? ca.priority < cb.priority : ca.order < cb.order;
-    });
+    // Priority order: the top 40 bits of the candidate's hash, ties broken by generation order
+    // (both fixed by the seed), packed into one integer so that the sort moves 8 bytes.
+    if (candidates.size() >= (std::size_t{1} << 24))
+      throw LimitError("a filter tile holds " + std::to_string(candidates.size()) +
+                       " candidates, more than 2^24; the spacing varies too much for one tile");
+    std::vector<std::uint64_t> order(candidates.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = (candidates[i].priority & ~std::uint64_t{0xffffff}) | i;
+    std::sort(order.begin(), order.end());
 
     // Seeds of the already filtered neighbour tiles within gMax of this tile.
     LocalSeedIndex<D> index(tree.rootLo(), tree.rootSide());
@@ -298,7 +335,8 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
     }
 
     // Greedy maximal independent set in priority order.
-    for (std::uint32_t k : order) {
+    for (std::uint64_t key : order) {
+      const std::size_t k = key & 0xffffff;
       const Vec<D>& p = positions[k];
       const double g = candidates[k].g;
       if (index.conflicts(p, g)) continue;

@@ -1,0 +1,2 @@
+add_executable(bench_generate bench_generate.cpp)
+target_link_libraries(bench_generate PRIVATE wellspaced_plugin)

@@ -1,0 +1,99 @@
+// Throughput of the whole generate pipeline (scene to binary .ply) against the floor: the same
+// number of uniform random points written the same way, measured in the same run.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "wellspaced/generator/random.h"
+#include "wellspaced/wellspaced.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double peakRssMiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+/// Seconds to draw n uniform points in the unit cube and write them as binary .ply.
+double uniformFloor(std::size_t n, const std::string& path) {
+  const auto t0 = Clock::now();
+  wellspaced::SeedSet s;
+  s.points.resize(n);
+  s.spacing.assign(n, 0.0);
+  std::uint64_t h = 12345;
+  for (auto& p : s.points)
+    for (double& c : p) c = wellspaced::unitInterval(h = wellspaced::mix64(h));
+  wellspaced::writeSeeds(s, path);
+  return seconds(t0);
+}
+
+struct Row {
+  std::string workload;
+  wellspaced::Report report;
+  double seconds = 0;
+  double floor = 0;
+};
+
+Row runScene(const std::string& name, const std::string& json, int threads, const std::string& path) {
+  Row row;
+  row.workload = name;
+  const auto t0 = Clock::now();
+  wellspaced::Scene scene = wellspaced::parseScene(json, name);
+  wellspaced::GenerateOptions o;
+  o.threads = threads;
+  wellspaced::SeedSet seeds = wellspaced::generate(scene, o);
+  wellspaced::writeSeeds(seeds, path);
+  row.seconds = seconds(t0);
+  row.report = seeds.report;
+  row.floor = uniformFloor(seeds.points.size(), path);
+  std::remove(path.c_str());
+  return row;
+}
+
+std::string cubeScene(double h) {
+  return R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,1]}}, "spacing": {"constant": )" + std::to_string(h) + "}}";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int threads = argc > 1 ? std::atoi(argv[1]) : 0;
+  const std::string path = "/tmp/wellspaced-bench-" + std::to_string(::getpid()) + ".ply";
+  // A maximal set at constant spacing h has about 0.59 / h^3 points per unit volume (measured).
+  std::vector<Row> rows;
+  for (double n : {1e5, 1e6}) {
+    const double h = std::cbrt(0.592 / n);
+    char name[64];
+    std::snprintf(name, sizeof name, "cube h=%.4g", h);
+    rows.push_back(runScene(name, cubeScene(h), threads, path));
+  }
+  rows.push_back(runScene("graded CSG",
+                          R"({"domain": {"difference": [{"box": {"min": [0,0,0], "max": [1,1,1]}},
+                                 {"sphere": {"center": [0.5,0.5,1], "radius": 0.3}}]},
+                              "spacing": {"min": [{"constant": 0.02},
+                                 {"boundary": {"size": 0.01, "grading": 0.3}},
+                                 {"point": {"at": [0.3,0.3,0.3], "size": 0.002, "grading": 0.3}}]}})",
+                          threads, path));
+  std::printf("%-18s %10s %9s %12s %14s %11s %10s %12s %11s\n", "workload", "seeds", "seconds", "seeds/s",
+              "uniform ratio", "cand/seed", "octree s", "filter s", "grid s");
+  for (const Row& r : rows) {
+    const auto& g = r.report.generation;
+    std::printf("%-18s %10llu %9.3f %12.4g %14.2f %11.2f %10.3f %12.3f %11.3f\n", r.workload.c_str(),
+                static_cast<unsigned long long>(r.report.points), r.seconds, double(r.report.points) / r.seconds,
+                r.seconds / r.floor, double(g.candidates) / double(r.report.points), g.secondsOctree, g.secondsFilter,
+                r.report.secondsGrid);
+  }
+  std::printf("uniform floor: %.3g s per 1e6 points; threads %d; peak RSS %.0f MiB\n",
+              rows[1].floor / double(rows[1].report.points) * 1e6, threads, peakRssMiB());
+  return 0;
+}
