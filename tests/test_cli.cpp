@@ -171,11 +171,21 @@ TEST_F(Cli, PlyIsReadByAnIndependentReader) {
   ASSERT_EQ(run("generate " + example("graded-bracket.json") + " -q -o " + xyz.string()).code, 0);
   const fs::path script = write("read.py",
                                 "import sys, meshio, numpy\n"
+                                "from scipy.spatial import cKDTree\n"
                                 "m = meshio.read(sys.argv[1])\n"
                                 "x = numpy.loadtxt(sys.argv[2])\n"
                                 "assert m.points.shape == x.shape, (m.points.shape, x.shape)\n"
                                 "assert (m.points == x).all()\n"
-                                "assert (m.point_data['spacing'] > 0).all()\n"
+                                "g = m.point_data['spacing']\n"
+                                "assert (g > 0).all()\n"
+                                "# spacing, independently: every pair closer than g(p) is examined\n"
+                                "t = cKDTree(x)\n"
+                                "worst = numpy.inf\n"
+                                "for i, nbrs in enumerate(t.query_ball_point(x, g)):\n"
+                                "    for j in nbrs:\n"
+                                "        if j != i:\n"
+                                "            worst = min(worst, numpy.linalg.norm(x[i] - x[j]) / min(g[i], g[j]))\n"
+                                "assert worst >= 1.0, worst\n"
                                 "print(len(x))\n");
   const std::string cmd = std::string(python) + " " + script.string() + " " + ply.string() + " " + xyz.string() +
                           " > " + (dir_ / "py.txt").string() + " 2>&1";

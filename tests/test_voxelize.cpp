@@ -1,0 +1,643 @@
+// Tests of the OpenVDB distance grid (voxelize.h) against analytic and brute-force distances.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "wellspaced/csg/voxelize.h"
+#include "wellspaced/errors.h"
+
+namespace wellspaced {
+namespace {
+
+using V3 = Vec<3>;
+
+V3 v3(double x, double y, double z) { return V3{{x, y, z}}; }
+
+CsgNode<3> box(const V3& lo, const V3& hi) {
+  CsgNode<3> n;
+  n.op = CsgOp::Box;
+  n.box = {lo, hi};
+  return n;
+}
+CsgNode<3> sphere(const V3& c, double r) {
+  CsgNode<3> n;
+  n.op = CsgOp::Sphere;
+  n.center = c;
+  n.radius = r;
+  return n;
+}
+CsgNode<3> op(CsgOp o, std::vector<CsgNode<3>> children) {
+  CsgNode<3> n;
+  n.op = o;
+  n.children = std::move(children);
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reference distances
+
+/// Exact signed distance to a sphere.
+double sphereDistance(const V3& c, double r, const V3& x) { return distance(x, c) - r; }
+
+/// Exact signed distance to a box (outside: to the nearest point; inside: to the nearest face).
+double boxDistance(const V3& lo, const V3& hi, const V3& x) {
+  bool inside = true;
+  double s = 0, m = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    const double q = std::clamp(x[i], lo[i], hi[i]);
+    s += (x[i] - q) * (x[i] - q);
+    inside = inside && x[i] >= lo[i] && x[i] <= hi[i];
+    m = std::min({m, x[i] - lo[i], hi[i] - x[i]});
+  }
+  return inside ? -m : std::sqrt(s);
+}
+
+/// Closed (open) membership of a CSG expression without signed distances.
+bool member(const CsgNode<3>& n, const V3& x, bool closed) {
+  switch (n.op) {
+    case CsgOp::Box:
+      for (int i = 0; i < 3; ++i)
+        if (closed ? (x[i] < n.box.lo[i] || x[i] > n.box.hi[i])
+                   : (x[i] <= n.box.lo[i] || x[i] >= n.box.hi[i]))
+          return false;
+      return true;
+    case CsgOp::Sphere: {
+      const double s = squaredNorm(x - n.center);
+      return closed ? s <= n.radius * n.radius : s < n.radius * n.radius;
+    }
+    case CsgOp::Union:
+      for (const auto& c : n.children)
+        if (member(c, x, closed)) return true;
+      return false;
+    case CsgOp::Intersection:
+      for (const auto& c : n.children)
+        if (!member(c, x, closed)) return false;
+      return true;
+    case CsgOp::Difference:
+      if (!member(n.children.front(), x, closed)) return false;
+      for (size_t i = 1; i < n.children.size(); ++i)
+        if (member(n.children[i], x, !closed)) return false;
+      return true;
+  }
+  return false;
+}
+
+void collect(const CsgNode<3>& n, std::vector<const CsgNode<3>*>& out) {
+  if (n.op == CsgOp::Box || n.op == CsgOp::Sphere) {
+    out.push_back(&n);
+    return;
+  }
+  for (const auto& c : n.children) collect(c, out);
+}
+
+/// Brute-force distance to the boundary of a CSG: the primitives' surfaces are sampled with a
+/// spacing of about h, samples where membership changes across the surface are boundary points,
+/// and distances are taken to the nearest of them (hashed in cells of size `range`). The result
+/// overestimates the true distance by at most about h/sqrt(2) (and never underestimates it but
+/// by the 1e-7 of the membership probe).
+class BruteForceBoundary {
+ public:
+  BruteForceBoundary(const CsgNode<3>& root, double h, double range) : root_(root), cell_(range) {
+    std::vector<const CsgNode<3>*> prims;
+    collect(root, prims);
+    for (const auto* p : prims) samplePrimitive(*p, h);
+  }
+
+  size_t size() const { return count_; }
+
+  /// Signed distance (negative inside) when |d| < range, else +-range.
+  double signedDistance(const V3& x) const {
+    const Key k = key(x);
+    double best = cell_ * cell_;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(pack({k[0] + dx, k[1] + dy, k[2] + dz}));
+          if (it == cells_.end()) continue;
+          for (const auto& p : it->second) best = std::min(best, squaredNorm(p - x));
+        }
+    const double d = std::sqrt(best);
+    return member(root_, x, true) ? -d : d;
+  }
+
+ private:
+  using Key = std::array<long, 3>;
+  Key key(const V3& x) const {
+    return {long(std::floor(x[0] / cell_)), long(std::floor(x[1] / cell_)),
+            long(std::floor(x[2] / cell_))};
+  }
+  static long pack(const Key& k) { return (k[0] + 100000) * 40000000000L + (k[1] + 100000) * 200000L + (k[2] + 100000); }
+
+  void add(const V3& x, const V3& n) {
+    const double eps = 1e-7;
+    if (member(root_, x + eps * n, true) == member(root_, x - eps * n, true)) return;
+    cells_[pack(key(x))].push_back(x);
+    ++count_;
+  }
+
+  void samplePrimitive(const CsgNode<3>& p, double h) {
+    if (p.op == CsgOp::Sphere) {
+      const int n = std::max(64, int(std::ceil(4 * M_PI * p.radius * p.radius / (h * h))));
+      const double golden = M_PI * (3 - std::sqrt(5.0));
+      for (int i = 0; i < n; ++i) {
+        const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), t = golden * i;
+        const V3 u = v3(r * std::cos(t), r * std::sin(t), z);
+        add(p.center + p.radius * u, u);
+      }
+      return;
+    }
+    const V3 e = p.box.extent();
+    for (int axis = 0; axis < 3; ++axis) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      const int na = int(std::ceil(e[a] / h)) + 1, nb = int(std::ceil(e[b] / h)) + 1;
+      for (int side = 0; side < 2; ++side)
+        for (int i = 0; i < na; ++i)
+          for (int j = 0; j < nb; ++j) {
+            V3 x, n = V3::filled(0);
+            x[axis] = side ? p.box.hi[axis] : p.box.lo[axis];
+            x[a] = p.box.lo[a] + e[a] * i / (na - 1);
+            x[b] = p.box.lo[b] + e[b] * j / (nb - 1);
+            n[axis] = side ? 1 : -1;
+            add(x, n);
+          }
+    }
+  }
+
+  const CsgNode<3>& root_;
+  double cell_;
+  std::unordered_map<long, std::vector<V3>> cells_;
+  size_t count_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The check shared by all shapes
+
+struct CheckResult {
+  int inBand = 0, beyond = 0;
+  double maxError = 0;  // in voxels, over in-band points
+  V3 worst;             // where
+};
+
+/// Voxelizes and compares at random points around the domain with `exact` (signed, negative
+/// inside; exact where |d| < bandWidth at least).
+CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V3&)>& exact,
+                      double voxel, double band, int samples, unsigned seed) {
+  const CsgDomain<3> dom(root);
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = band;
+  VoxelizeStats st;
+  const auto grid = voxelizeDomain(dom, o, &st);
+  const double reach = grid->reach();
+  EXPECT_EQ(st.bandVoxels, int(std::ceil(band / voxel)) + 1);
+  EXPECT_NEAR(reach, st.bandVoxels * voxel, 1e-6 * reach);
+  EXPECT_EQ(st.bandWidth, reach);
+  EXPECT_GT(st.activeVoxels, 0u);
+  EXPECT_GT(st.memoryBytes, 0u);
+  EXPECT_EQ(st.estimatedVoxels, estimateBandVoxels(dom, voxel, band));
+
+  std::mt19937_64 rng(seed);
+  const AABB<3> region = dom.bounds().expanded(reach + 4 * voxel);
+  std::uniform_real_distribution<double> u(0, 1);
+  CheckResult r;
+  const double tol = voxel;
+  for (int i = 0; i < samples; ++i) {
+    V3 x;
+    for (int k = 0; k < 3; ++k) x[k] = region.lo[k] + (region.hi[k] - region.lo[k]) * u(rng);
+    const double d = exact(x);
+    const double s = sampleSignedDistance(*grid, x);
+    const double g = grid->distance(x);
+    // Everywhere: the clamped distance is within a voxel of the clamped truth.
+    EXPECT_NEAR(g, std::min(std::abs(d), reach), tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
+    EXPECT_LE(g, reach);
+    if (std::abs(d) < band) {
+      ++r.inBand;
+      EXPECT_NEAR(s, d, tol) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
+      if (std::abs(s - d) / voxel > r.maxError) {
+        r.maxError = std::abs(s - d) / voxel;
+        r.worst = x;
+      }
+    } else if (std::abs(d) >= reach + 2 * voxel) {
+      ++r.beyond;
+      EXPECT_EQ(g, reach) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
+      EXPECT_EQ(s < 0, d < 0);
+    }
+  }
+  // Far away (outside the tree altogether) reads as reach, outside.
+  EXPECT_EQ(grid->distance(v3(1e3, -1e3, 5e2)), reach);
+  EXPECT_GT(sampleSignedDistance(*grid, v3(1e3, -1e3, 5e2)), 0);
+  EXPECT_EQ(grid->distance(v3(1e12, 0, 0)), reach);
+  EXPECT_EQ(grid->distance(v3(std::nan(""), 0, 0)), reach);
+  EXPECT_GT(r.inBand, samples / 20);
+  return r;
+}
+
+/// Random points concentrated near the boundary are what the band test needs: use many samples.
+constexpr int kSamples = 6000;
+
+TEST(Voxelize, Sphere) {
+  const V3 c = v3(0.1, -0.2, 0.3);
+  const double rad = 0.5;
+  for (double voxel : {0.02, 0.05}) {
+    const auto r = checkGrid(sphere(c, rad), [&](const V3& x) { return sphereDistance(c, rad, x); },
+                             voxel, 0.1, kSamples, 1);
+    EXPECT_GT(r.beyond, 0);
+    std::printf("sphere voxel %g: %d in band, max error %.3f voxel\n", voxel, r.inBand, r.maxError);
+  }
+}
+
+TEST(Voxelize, Box) {
+  const V3 lo = v3(-0.5, -0.3, 0.0), hi = v3(0.5, 0.6, 0.8);
+  for (double voxel : {0.02, 0.04}) {
+    const auto r = checkGrid(box(lo, hi), [&](const V3& x) { return boxDistance(lo, hi, x); }, voxel,
+                             0.08, kSamples, 2);
+    EXPECT_GT(r.beyond, 0);
+    std::printf("box voxel %g: %d in band, max error %.3f voxel at (%.3f %.3f %.3f)\n", voxel,
+                r.inBand, r.maxError, r.worst[0], r.worst[1], r.worst[2]);
+  }
+}
+
+TEST(Voxelize, BoxMinusSphere) {
+  // A spherical dent through the top face: creases along a circle, concave inside.
+  const CsgNode<3> root = op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                 sphere(v3(0.5, 0.5, 1.0), 0.35)});
+  const double voxel = 0.025, band = 0.06;
+  const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
+  const auto r = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
+                           kSamples, 3);
+  std::printf("box - sphere voxel %g: %d in band, max error %.3f voxel (%zu boundary samples)\n",
+              voxel, r.inBand, r.maxError, truth.size());
+}
+
+TEST(Voxelize, BoxWithEnclosedCavity) {
+  // The boundary is two disjoint surfaces: the distance is the smaller of the two, closed form.
+  // (levelSetRebuild's signed mesh conversion would fill the cavity in.)
+  const V3 lo = v3(-0.5, -0.5, -0.5), hi = v3(0.5, 0.5, 0.5), c = v3(0.05, -0.03, 0.02);
+  const double rad = 0.3;
+  const CsgNode<3> root = op(CsgOp::Difference, {box(lo, hi), sphere(c, rad)});
+  const auto r = checkGrid(
+      root,
+      [&](const V3& x) {
+        const double d = std::min(std::abs(boxDistance(lo, hi, x)), std::abs(sphereDistance(c, rad, x)));
+        return member(root, x, true) ? -d : d;
+      },
+      0.025, 0.06, kSamples, 10);
+  std::printf("box with cavity voxel 0.025: %d in band, max error %.3f voxel\n", r.inBand,
+              r.maxError);
+}
+
+/// Largest |grid - exact| (in voxels) at the voxel centers (no interpolation) within `radius`
+/// voxels of the point c, where the exact distance is within the band.
+double latticeError(const BoundaryDistance<3>& grid, const V3& c, double voxel, int radius,
+                    const std::function<double(const V3&)>& exact) {
+  double worst = 0;
+  for (int i = -radius; i <= radius; ++i)
+    for (int j = -radius; j <= radius; ++j)
+      for (int k = -radius; k <= radius; ++k) {
+        const V3 x = v3((std::round(c[0] / voxel) + i) * voxel, (std::round(c[1] / voxel) + j) * voxel,
+                        (std::round(c[2] / voxel) + k) * voxel);
+        const double d = exact(x);
+        if (std::abs(d) >= grid.reach() - voxel) continue;
+        worst = std::max(worst, std::abs(sampleSignedDistance(grid, x) - d) / voxel);
+      }
+  return worst;
+}
+
+TEST(Voxelize, BoxCornersAndEdgesStaySharp) {
+  // Box corners at several sub-voxel offsets, including exactly on voxel centers. A mesher that
+  // averages crossings (VolumeToMesh, inside levelSetRebuild) cuts such corners by up to 1.15
+  // voxel. Here, at the voxel centers the grid is the exact distance (to 1% of a voxel), and
+  // between them only trilinear interpolation of the kinked distance is left (< 1/2 voxel).
+  const double voxel = 0.04;
+  for (double f : {0.0, 0.01, 0.3, 0.5, 0.77, 0.99}) {
+    const V3 lo = V3::filled(f * voxel), hi = v3(0.6 + 0.37 * f * voxel, 0.48, 0.52 + f * voxel);
+    const auto exact = [&](const V3& x) { return boxDistance(lo, hi, x); };
+    const CsgDomain<3> dom(box(lo, hi));
+    VoxelizeOptions o;
+    o.voxelSize = voxel;
+    o.bandWidth = 0.2;
+    const auto grid = voxelizeDomain(dom, o);
+    double lattice = 0, between = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      V3 c, dir;
+      for (int k = 0; k < 3; ++k) {
+        c[k] = (corner >> k) & 1 ? hi[k] : lo[k];
+        dir[k] = (corner >> k) & 1 ? 1 : -1;
+      }
+      lattice = std::max(lattice, latticeError(*grid, c, voxel, 4, exact));
+      for (double t = 0.25; t <= 4; t += 0.25) {
+        // Outside along the diagonal, and near an edge parallel to z.
+        const V3 a = c + (t * voxel / std::sqrt(3.0)) * dir;
+        V3 e = c + (t * voxel / std::sqrt(2.0)) * dir;
+        e[2] = c[2] - dir[2] * 0.1;
+        for (const V3& x : {a, e})
+          between = std::max(between, std::abs(sampleSignedDistance(*grid, x) - exact(x)) / voxel);
+      }
+    }
+    EXPECT_LT(lattice, 0.01) << "offset " << f;
+    EXPECT_LT(between, 0.5) << "offset " << f;
+  }
+}
+
+TEST(Voxelize, BoxMinusBoxConcaveCorner) {
+  // A notch: three concave edges and a concave corner, checked against brute force, and against
+  // the closed form near the corner.
+  const V3 c = v3(0.51, 0.49, 0.503);
+  const CsgNode<3> root = op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), box(c, v3(1.5, 1.5, 1.5))});
+  const double voxel = 0.03, band = 0.08;
+  const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
+  const auto r = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
+                           kSamples, 11);
+  std::printf("box - box voxel %g: %d in band, max error %.3f voxel\n", voxel, r.inBand,
+              r.maxError);
+  // Near the corner (within 0.2): outside (in the notch) the distance to the nearest notch face;
+  // inside the distance to the nearest of the three notch faces (quarter planes).
+  const auto exact = [&](const V3& x) {
+    if (x[0] > c[0] && x[1] > c[1] && x[2] > c[2])
+      return std::min({x[0] - c[0], x[1] - c[1], x[2] - c[2]});
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      double s = (x[a] - c[a]) * (x[a] - c[a]);
+      for (int b = 0; b < 3; ++b)
+        if (b != a) s += std::pow(std::max(c[b] - x[b], 0.0), 2);
+      best = std::min(best, std::sqrt(s));
+    }
+    return -best;
+  };
+  const CsgDomain<3> dom(root);
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = band;
+  const auto grid = voxelizeDomain(dom, o);
+  EXPECT_LT(latticeError(*grid, c, voxel, 3, exact), 0.01);
+  for (double t = 0.25; t <= 2.5; t += 0.25) {
+    const V3 x = c - (t * voxel / std::sqrt(3.0)) * V3::filled(1);
+    EXPECT_NEAR(sampleSignedDistance(*grid, x), -t * voxel, 0.5 * voxel) << t;
+  }
+}
+
+TEST(Voxelize, TouchingBoxesLeaveNoInnerSurface) {
+  // Two boxes sharing the face x = 0.5, on a voxel plane (1/16 is exact in float: the values
+  // there are exactly 0): the union is the unit box. The shared face is inside (closed
+  // membership), not a surface.
+  const double voxel = 0.0625;
+  const V3 lo = v3(0, 0, 0), hi = v3(1, 1, 1);
+  const CsgNode<3> uni = op(CsgOp::Union, {box(lo, v3(0.5, 1, 1)), box(v3(0.5, 0, 0), hi)});
+  const auto r = checkGrid(uni, [&](const V3& x) { return boxDistance(lo, hi, x); }, voxel, 0.1,
+                           3000, 12);
+  EXPECT_GT(r.inBand, 0);
+  // Cutting a box flush with another: the remaining half has a real face there.
+  const CsgNode<3> diff = op(CsgOp::Difference, {box(lo, hi), box(v3(0.5, -1, -1), v3(2, 2, 2))});
+  checkGrid(diff, [&](const V3& x) { return boxDistance(lo, v3(0.5, 1, 1), x); }, voxel, 0.1, 3000, 13);
+}
+
+TEST(Voxelize, BoxMinusSphereMatchesClosedFormsAwayFromCreases) {
+  // Inside the dent's spherical cap region (directly under the dent, far from the crease circle)
+  // the distance is the sphere's; near the bottom face it is the face's. Closed forms, no samples.
+  const V3 c = v3(0.5, 0.5, 1.0);
+  const double rad = 0.35, voxel = 0.02;
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(c, rad)}));
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = 0.05;
+  const auto grid = voxelizeDomain(dom, o);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 2000; ++i) {
+    // Under the dent: x within 0.15 of the axis, depth below the sphere bottom (z = 0.65).
+    const V3 a = v3(0.5 + 0.15 * u(rng), 0.5 + 0.15 * u(rng), 0.65 + 0.05 * u(rng));
+    EXPECT_NEAR(sampleSignedDistance(*grid, a), -sphereDistance(c, rad, a), voxel);
+    // Near the bottom face, away from the sides.
+    const V3 b = v3(0.5 + 0.3 * u(rng), 0.5 + 0.3 * u(rng), 0.05 * u(rng));
+    EXPECT_NEAR(sampleSignedDistance(*grid, b), -b[2], voxel);  // both sides of the face
+  }
+}
+
+TEST(Voxelize, UnionOfTwoSpheres) {
+  const V3 c1 = v3(-0.25, 0, 0), c2 = v3(0.3, 0.1, 0);
+  const double r1 = 0.4, r2 = 0.35;
+  const CsgNode<3> root = op(CsgOp::Union, {sphere(c1, r1), sphere(c2, r2)});
+  const double voxel = 0.03, band = 0.08;
+  const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
+  // Outside the union the distance is the min of the two spheres' (closed form); inside,
+  // brute force (the union's interior distance is not the min near the neck).
+  const auto r = checkGrid(
+      root,
+      [&](const V3& x) {
+        const double outside = std::min(sphereDistance(c1, r1, x), sphereDistance(c2, r2, x));
+        return outside > 0 ? outside : truth.signedDistance(x);
+      },
+      voxel, band, kSamples, 5);
+  std::printf("sphere + sphere voxel %g: %d in band, max error %.3f voxel\n", voxel, r.inBand,
+              r.maxError);
+}
+
+TEST(Voxelize, IntersectionOfBoxAndSphere) {
+  const CsgNode<3> root =
+      op(CsgOp::Intersection, {box(v3(-0.4, -0.4, -0.4), v3(0.4, 0.4, 0.4)), sphere(v3(0, 0, 0), 0.5)});
+  const double voxel = 0.03, band = 0.08;
+  const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
+  const CsgDomain<3> dom(root);
+  const auto r = checkGrid(
+      root,
+      [&](const V3& x) {
+        // Inside an intersection the distance is exactly max of the (negative) signed distances;
+        // outside, brute force.
+        const double v = dom.signedBound(x);
+        return v <= 0 ? v : truth.signedDistance(x);
+      },
+      voxel, band, kSamples, 6);
+  std::printf("box * sphere voxel %g: %d in band, max error %.3f voxel\n", voxel, r.inBand,
+              r.maxError);
+}
+
+TEST(Voxelize, ThinSlabInsideBandLimitedByDomain) {
+  // 0.1 thick: the interior distance never exceeds 0.05 < band; it must still be exact there.
+  const V3 lo = v3(0, 0, 0), hi = v3(0.6, 0.6, 0.1);
+  const double voxel = 0.02;
+  const auto r = checkGrid(box(lo, hi), [&](const V3& x) { return boxDistance(lo, hi, x); }, voxel,
+                           0.1, kSamples, 7);
+  EXPECT_GT(r.inBand, 0);
+}
+
+TEST(Voxelize, DeepInsideReadsReach) {
+  const CsgDomain<3> dom(box(v3(-1, -1, -1), v3(1, 1, 1)));
+  VoxelizeOptions o;
+  o.voxelSize = 0.05;
+  o.bandWidth = 0.1;
+  const auto grid = voxelizeDomain(dom, o);
+  EXPECT_EQ(grid->distance(v3(0, 0, 0)), grid->reach());
+  EXPECT_LT(sampleSignedDistance(*grid, v3(0, 0, 0)), 0);
+  EXPECT_NEAR(grid->distance(v3(0.95, 0, 0)), 0.05, 0.05);
+  // Lower bound over a box is sound on the samples.
+  const AABB<3> b{v3(0.8, -0.1, -0.1), v3(0.9, 0.1, 0.1)};
+  EXPECT_LE(grid->lowerBound(b), grid->distance(v3(0.9, 0.1, 0.1)));
+}
+
+TEST(Voxelize, SmallSphereBelowNyquistIsStillSeen) {
+  // Radius 1.2 voxels: createLevelSetSphere would drop it; the hole must still show.
+  const double voxel = 0.05;
+  const CsgDomain<3> dom(
+      op(CsgOp::Difference, {box(v3(-1, -1, -1), v3(1, 1, 1)), sphere(v3(0.01, 0.02, 0.0), 1.2 * voxel)}));
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = 0.1;
+  const auto grid = voxelizeDomain(dom, o);
+  EXPECT_LT(grid->distance(v3(0.01, 0.02, 0.0)), 2.5 * voxel);
+  EXPECT_LT(grid->distance(v3(0.2, 0.02, 0.0)), 0.2);
+}
+
+TEST(Voxelize, EmptyDomainReadsReachEverywhere) {
+  const CsgDomain<3> dom(op(CsgOp::Intersection, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                  box(v3(2, 2, 2), v3(3, 3, 3))}));
+  VoxelizeOptions o;
+  o.voxelSize = 0.05;
+  o.bandWidth = 0.1;
+  VoxelizeStats st;
+  const auto grid = voxelizeDomain(dom, o, &st);
+  EXPECT_EQ(st.estimatedVoxels, 0u);
+  EXPECT_EQ(st.activeVoxels, 0u);
+  EXPECT_EQ(grid->distance(v3(0.5, 0.5, 0.5)), grid->reach());
+  EXPECT_GT(sampleSignedDistance(*grid, v3(0.5, 0.5, 0.5)), 0);
+}
+
+TEST(Voxelize, ConcurrentReadsAgree) {
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                sphere(v3(0.5, 0.5, 0.5), 0.4)}));
+  VoxelizeOptions o;
+  o.voxelSize = 0.04;
+  o.bandWidth = 0.1;
+  const auto grid = voxelizeDomain(dom, o);
+  std::vector<V3> pts;
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  for (int i = 0; i < 20000; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
+  std::vector<double> serial(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) serial[i] = grid->distance(pts[i]);
+  std::vector<std::vector<double>> par(4, std::vector<double>(pts.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (size_t i = 0; i < pts.size(); ++i) par[t][(i + 5000 * t) % pts.size()] =
+          grid->distance(pts[(i + 5000 * t) % pts.size()]);
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(par[t], serial);
+}
+
+TEST(Voxelize, EstimateFormula) {
+  const CsgDomain<3> unitBox(box(v3(0, 0, 0), v3(1, 1, 1)));
+  // Surface 6 x band thickness 2*0.05 / voxel^3 1e-6 = 6e5, below the expanded box's 112^3.
+  EXPECT_EQ(estimateBandVoxels(unitBox, 0.01, 0.05), 600000u);
+  // A thin plate: 2.04 * 0.1 / 1e-6 = 204000 is more than the expanded bounding box's voxels,
+  // (1.1/0.01 + 1)^2 * (0.11/0.01 + 1) ~ 111^2 * 12 = 147852 (up to a voxel per axis).
+  const CsgDomain<3> plate(box(v3(0, 0, 0), v3(1, 1, 0.01)));
+  const auto est = estimateBandVoxels(plate, 0.01, 0.05);
+  EXPECT_LT(est, 204000u);
+  EXPECT_GE(est, 111u * 111u * 12u);
+  EXPECT_LE(est, 113u * 113u * 14u);
+  // Empty domain: nothing to store.
+  const CsgDomain<3> none(op(CsgOp::Intersection, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                   box(v3(2, 2, 2), v3(3, 3, 3))}));
+  EXPECT_EQ(estimateBandVoxels(none, 0.01, 0.05), 0u);
+}
+
+TEST(Voxelize, LimitErrorMessage) {
+  const CsgDomain<3> unitBox(box(v3(0, 0, 0), v3(1, 1, 1)));
+  VoxelizeOptions o;
+  o.voxelSize = 0.001;
+  o.bandWidth = 0.1;
+  try {
+    voxelizeDomain(unitBox, o);
+    FAIL() << "no LimitError";
+  } catch (const LimitError& e) {
+    EXPECT_STREQ(e.what(),
+                 "the distance grid would need about 1.2e9 voxels (voxel size 0.001, band 0.1), "
+                 "more than the limit 4e8; raise grid.voxel_size");
+  }
+  o.bandWidth = 0.05;
+  try {
+    voxelizeDomain(unitBox, o);
+    FAIL() << "no LimitError";
+  } catch (const LimitError& e) {
+    EXPECT_STREQ(e.what(),
+                 "the distance grid would need about 6e8 voxels (voxel size 0.001, band 0.05), "
+                 "more than the limit 4e8; raise grid.voxel_size");
+  }
+  // A custom limit.
+  o.voxelSize = 0.05;
+  o.maxVoxels = 1000;
+  try {
+    voxelizeDomain(unitBox, o);
+    FAIL() << "no LimitError";
+  } catch (const LimitError& e) {
+    EXPECT_STREQ(e.what(),
+                 "the distance grid would need about 4800 voxels (voxel size 0.05, band 0.05), "
+                 "more than the limit 1000; raise grid.voxel_size");
+  }
+  o.maxVoxels = 4800;
+  EXPECT_NO_THROW(voxelizeDomain(unitBox, o));
+}
+
+TEST(Voxelize, InvalidArguments) {
+  const CsgDomain<3> unitBox(box(v3(0, 0, 0), v3(1, 1, 1)));
+  auto expectInvalid = [&](double voxel, double band, const std::string& message) {
+    VoxelizeOptions o;
+    o.voxelSize = voxel;
+    o.bandWidth = band;
+    try {
+      voxelizeDomain(unitBox, o);
+      FAIL() << "no invalid_argument for " << voxel << ", " << band;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(e.what(), message);
+    }
+  };
+  expectInvalid(0, 0.1, "voxel size must be positive, got 0");
+  expectInvalid(-0.01, 0.1, "voxel size must be positive, got -0.01");
+  expectInvalid(std::nan(""), 0.1, "voxel size must be positive, got nan");
+  expectInvalid(INFINITY, 0.1, "voxel size must be finite, got inf");
+  expectInvalid(0.01, 0, "band width must be positive, got 0");
+  expectInvalid(0.01, -1, "band width must be positive, got -1");
+
+  struct NotAGrid : BoundaryDistance<3> {
+    double distance(const V3&) const override { return 0; }
+    double reach() const override { return 1; }
+  } notAGrid;
+  EXPECT_THROW(sampleSignedDistance(notAGrid, v3(0, 0, 0)), std::invalid_argument);
+}
+
+// Timing, not run by default: ./test_csg --gtest_also_run_disabled_tests --gtest_filter='*Timing*'
+TEST(Voxelize, DISABLED_Timing) {
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                sphere(v3(0.5, 0.5, 1.0), 0.35)}));
+  VoxelizeOptions o;
+  o.voxelSize = 0.005;
+  o.bandWidth = 0.05;
+  VoxelizeStats st;
+  auto t0 = std::chrono::steady_clock::now();
+  const auto grid = voxelizeDomain(dom, o, &st);
+  auto t1 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  std::vector<V3> pts(1'000'000);
+  for (auto& p : pts) p = v3(u(rng), u(rng), u(rng));
+  double sum = 0;
+  auto t2 = std::chrono::steady_clock::now();
+  for (const auto& p : pts) sum += grid->distance(p);
+  auto t3 = std::chrono::steady_clock::now();
+  std::printf("voxelize: %.2f s, estimated %llu, active %llu voxels, %.1f MB, band %d voxels; "
+              "distance(): %.0f ns/call (sum %g)\n",
+              std::chrono::duration<double>(t1 - t0).count(), (unsigned long long)st.estimatedVoxels,
+              (unsigned long long)st.activeVoxels, st.memoryBytes / 1e6, st.bandVoxels,
+              std::chrono::duration<double, std::nano>(t3 - t2).count() / pts.size(), sum);
+}
+
+}  // namespace
+}  // namespace wellspaced
