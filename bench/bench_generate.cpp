@@ -1,6 +1,7 @@
 // Throughput of the whole generate pipeline (scene to binary .ply) against the floor: the same
 // number of uniform random points written the same way, measured in the same run.
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
