@@ -9,5 +9,5 @@ target_link_libraries(wellspaced_plugin
   PUBLIC wellspaced_generator wellspaced_fields wellspaced_csg
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 
-add_executable(wellspaced cli/main.cpp)
+add_executable(wellspaced cli/main.cpp cli/command_generate.cpp)
 target_link_libraries(wellspaced PRIVATE wellspaced_plugin CLI11::CLI11 fmt::fmt)
