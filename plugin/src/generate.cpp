@@ -48,11 +48,8 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
 }
 
 template <int D>
-SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  SeedSet out;
-  out.dimension = D;
-  Report& report = out.report;
+Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+  Report report;
   report.seed = options.seed ? *options.seed : scene.generator.seed;
   report.threads = options.threads;
   report.beta = scene.generator.beta;
@@ -79,6 +76,16 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
     report.scale = scene.generator.beta / alpha.alpha;
   }
   report.delta = 2 + report.scale * report.lipschitz;
+  return report;
+}
+
+template <int D>
+SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  SeedSet out;
+  out.dimension = D;
+  out.report = prepareIn(scene, geometry, options);
+  Report& report = out.report;
 
   PointGenerationOptions po;
   po.seed = report.seed;
@@ -86,7 +93,7 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   po.threads = options.threads;
   po.maxPoints = options.maxPoints;
   po.progress = options.progress;
-  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, field, report.scale, po);
+  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, *geometry.spacing, report.scale, po);
   report.generation = r.stats;
   report.points = r.points.size();
   if (report.points > options.maxPoints) {
@@ -104,6 +111,16 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
 }
 
 }  // namespace
+
+Report prepareSpacing(Scene& scene, const GenerateOptions& options) {
+  return scene.dimension == 3 ? prepareIn<3>(scene, scene.geometry3, options)
+                              : prepareIn<2>(scene, scene.geometry2, options);
+}
+
+double spacingAt(const Scene& scene, const Report& prepared, const std::array<double, 3>& x) {
+  if (scene.dimension == 3) return prepared.scale * scene.geometry3.spacing->value(Vec<3>{x});
+  return prepared.scale * scene.geometry2.spacing->value(Vec<2>{{x[0], x[1]}});
+}
 
 SeedSet generate(Scene& scene, const GenerateOptions& options) {
   return scene.dimension == 3 ? generateIn<3>(scene, scene.geometry3, options)

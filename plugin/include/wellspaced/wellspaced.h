@@ -64,6 +64,17 @@ struct SeedSet {
 /// @throw LimitError if the points or voxels would exceed the limits
 SeedSet generate(Scene& scene, const GenerateOptions& options);
 
+/// @brief Make the scene's spacing ready to evaluate, as generate() does before it generates:
+/// build the distance grid if the formula has `boundary` terms, bound alpha, choose the scale.
+/// The spacing of the conflict test is then g(x) = scale * spacing(x) (see spacingAt).
+/// @return a Report with lipschitz, lipschitzMethod, beta, scale, delta, the grid fields, seed,
+///         formula and their seconds set (no points)
+/// @throw as generate()
+Report prepareSpacing(Scene& scene, const GenerateOptions& options);
+
+/// g(x) = scale * spacing(x) of a scene prepared by prepareSpacing (2D scenes ignore x[2]).
+double spacingAt(const Scene& scene, const Report& prepared, const std::array<double, 3>& x);
+
 /// The report as JSON text (the spec's Report keys plus details).
 std::string reportToJson(const Report& report);
 
