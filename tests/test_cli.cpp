@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "broken_scenes.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -90,6 +92,21 @@ TEST_F(Cli, BadSceneExitsWithOneNamesTheFileAndWritesNothing) {
   EXPECT_EQ(o.code, 1);
   EXPECT_EQ(o.err, "wellspaced: error: " + scene.string() + ": /domain/sphere/radius: expected a positive number, got -1\n");
   EXPECT_EQ(entries(), std::vector<std::string>{"bad.json"});
+}
+
+TEST_F(Cli, EveryBrokenSceneExitsWithOneAndItsMessageAndLeavesNoFile) {
+  for (const auto& c : wellspaced::test::brokenScenes()) {
+    SCOPED_TRACE(c.name);
+    const fs::path scene = write("bad.json", c.text);
+    const Outcome o = run("generate " + scene.string() + " -o " + (dir_ / "seeds.ply").string() + " --report " +
+                          (dir_ / "r.json").string());
+    EXPECT_EQ(o.code, 1);
+    // The library's message names "bad.json"; the tool names the path it was given.
+    std::string expected = c.message;
+    expected.replace(0, std::string("bad.json").size(), scene.string());
+    EXPECT_EQ(o.err, "wellspaced: error: " + expected + "\n");
+    EXPECT_EQ(entries(), std::vector<std::string>{"bad.json"});
+  }
 }
 
 TEST_F(Cli, MissingSceneAndBadOutputName) {
