@@ -27,8 +27,12 @@ class TerminalProgress {
     std::fprintf(stderr, "\r%-10s %5.1f%%  %7.2f s", phase.c_str(), 100 * fraction, seconds);
     std::fflush(stderr);
   }
+  /// Close the current phase's line with its elapsed time.
   void finish() {
-    if (enabled_ && !phase_.empty()) std::fputc('\n', stderr);
+    if (enabled_ && !phase_.empty()) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      std::fprintf(stderr, "\r%-10s  done   %7.2f s\n", phase_.c_str(), seconds);
+    }
     phase_.clear();
   }
 
