@@ -1,2 +1,4 @@
 add_executable(bench_generate bench_generate.cpp)
 target_link_libraries(bench_generate PRIVATE wellspaced_plugin)
+add_executable(bench_voxelize bench_voxelize.cpp)
+target_link_libraries(bench_voxelize PRIVATE wellspaced_csg)

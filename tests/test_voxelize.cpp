@@ -613,31 +613,5 @@ TEST(Voxelize, InvalidArguments) {
   EXPECT_THROW(sampleSignedDistance(notAGrid, v3(0, 0, 0)), std::invalid_argument);
 }
 
-// Timing, not run by default: ./test_csg --gtest_also_run_disabled_tests --gtest_filter='*Timing*'
-TEST(Voxelize, DISABLED_Timing) {
-  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
-                                                sphere(v3(0.5, 0.5, 1.0), 0.35)}));
-  VoxelizeOptions o;
-  o.voxelSize = 0.005;
-  o.bandWidth = 0.05;
-  VoxelizeStats st;
-  auto t0 = std::chrono::steady_clock::now();
-  const auto grid = voxelizeDomain(dom, o, &st);
-  auto t1 = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> u(-0.1, 1.1);
-  std::vector<V3> pts(1'000'000);
-  for (auto& p : pts) p = v3(u(rng), u(rng), u(rng));
-  double sum = 0;
-  auto t2 = std::chrono::steady_clock::now();
-  for (const auto& p : pts) sum += grid->distance(p);
-  auto t3 = std::chrono::steady_clock::now();
-  std::printf("voxelize: %.2f s, estimated %llu, active %llu voxels, %.1f MB, band %d voxels; "
-              "distance(): %.0f ns/call (sum %g)\n",
-              std::chrono::duration<double>(t1 - t0).count(), (unsigned long long)st.estimatedVoxels,
-              (unsigned long long)st.activeVoxels, st.memoryBytes / 1e6, st.bandVoxels,
-              std::chrono::duration<double, std::nano>(t3 - t2).count() / pts.size(), sum);
-}
-
 }  // namespace
 }  // namespace wellspaced
