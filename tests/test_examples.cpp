@@ -93,3 +93,47 @@ TEST(Examples, BlockWithHoleIsAWellSpacedSample) {
 
 }  // namespace
 }  // namespace wellspaced
+
+namespace wellspaced {
+namespace {
+
+// The band is derived from the formula: wherever the boundary term is the smallest term, the
+// grid's distance is the true one (within the grid's accuracy), so the formula is exact there.
+TEST(BoundaryBand, ReachesAsFarAsTheBoundaryTermMatters) {
+  Scene scene = parseScene(R"({"domain": {"box": {"min": [0, 0, 0], "max": [1, 0.6, 0.5]}},
+                               "spacing": {"min": [{"constant": 0.05},
+                                                   {"boundary": {"size": 0.01, "grading": 0.5}}]},
+                               "grid": {"voxel_size": 0.01}})",
+                           "band.json");
+  const Report r = prepareSpacing(scene, {});
+  // The boundary term is below the cap 0.05 up to distance 0.05 / 0.5 = 0.1.
+  EXPECT_GE(r.bandWidth, 0.1);
+  EXPECT_NEAR(r.voxelSize, 0.01, 1e-8);  // OpenVDB keeps it in single precision
+  std::mt19937_64 rng(3);
+  const AABB<3> box{Vec<3>{{0, 0, 0}}, Vec<3>{{1, 0.6, 0.5}}};
+  int near = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Vec<3> x = test::uniformIn(box, rng);
+    double d = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) d = std::min({d, x[i] - box.lo[i], box.hi[i] - x[i]});
+    const double expected = std::min(0.05, std::max(0.01, 0.5 * d));
+    const double got = scene.geometry3.spacing->value(x);
+    if (0.5 * d < 0.05) ++near;
+    ASSERT_NEAR(got, expected, 0.5 * 0.01) << "at distance " << d << " from the boundary";
+  }
+  EXPECT_GT(near, 1000);
+}
+
+TEST(BoundaryBand, NoGridWithoutABoundaryTerm) {
+  Scene scene = parseScene(R"({"domain": {"box": {"min": [0, 0, 0], "max": [1, 1, 1]}},
+                               "spacing": {"min": [{"constant": 0.05}, {"point": {"at": [0, 0, 0], "size": 0.01}}]}})",
+                           "nogrid.json");
+  const Report r = prepareSpacing(scene, {});
+  EXPECT_EQ(r.voxelSize, 0.0);
+  EXPECT_EQ(r.gridVoxels, 0u);
+  EXPECT_DOUBLE_EQ(r.lipschitz, 1.0);
+  EXPECT_DOUBLE_EQ(r.scale, 0.4);
+}
+
+}  // namespace
+}  // namespace wellspaced
