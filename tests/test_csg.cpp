@@ -1,6 +1,8 @@
 // Tests of the analytic CSG (csg_tree.h) against independent brute-force predicates, in 2D and 3D.
 #include <gtest/gtest.h>
 
+#include "csg_builders.h"
+
 #include <cmath>
 #include <functional>
 #include <random>
@@ -11,33 +13,13 @@
 namespace wellspaced {
 namespace {
 
+using test::makeBox;
+using test::makeOp;
+using test::makeSphere;
+using test::member;
+
 // ---------------------------------------------------------------------------------------------
 // Construction helpers
-
-template <int D>
-CsgNode<D> makeBox(const Vec<D>& lo, const Vec<D>& hi) {
-  CsgNode<D> n;
-  n.op = CsgOp::Box;
-  n.box = {lo, hi};
-  return n;
-}
-
-template <int D>
-CsgNode<D> makeSphere(const Vec<D>& c, double r) {
-  CsgNode<D> n;
-  n.op = CsgOp::Sphere;
-  n.center = c;
-  n.radius = r;
-  return n;
-}
-
-template <int D>
-CsgNode<D> makeOp(CsgOp op, std::vector<CsgNode<D>> children) {
-  CsgNode<D> n;
-  n.op = op;
-  n.children = std::move(children);
-  return n;
-}
 
 template <int D>
 Vec<D> randomPoint(std::mt19937_64& rng, double lo, double hi) {
@@ -80,38 +62,6 @@ CsgNode<D> randomTree(std::mt19937_64& rng, int depth) {
 // Independent references
 
 /// Membership without signed distances. closed: the closed set the CSG defines (sign <= 0);
-/// open: its interior (sign < 0). A difference keeps A minus the interior of B.
-template <int D>
-bool member(const CsgNode<D>& n, const Vec<D>& x, bool closed) {
-  switch (n.op) {
-    case CsgOp::Box:
-      for (int i = 0; i < D; ++i) {
-        if (closed ? (x[i] < n.box.lo[i] || x[i] > n.box.hi[i])
-                   : (x[i] <= n.box.lo[i] || x[i] >= n.box.hi[i]))
-          return false;
-      }
-      return true;
-    case CsgOp::Sphere: {
-      double s = 0;
-      for (int i = 0; i < D; ++i) s += (x[i] - n.center[i]) * (x[i] - n.center[i]);
-      return closed ? s <= n.radius * n.radius : s < n.radius * n.radius;
-    }
-    case CsgOp::Union:
-      for (const auto& c : n.children)
-        if (member(c, x, closed)) return true;
-      return false;
-    case CsgOp::Intersection:
-      for (const auto& c : n.children)
-        if (!member(c, x, closed)) return false;
-      return true;
-    case CsgOp::Difference:
-      if (!member(n.children.front(), x, closed)) return false;
-      for (size_t i = 1; i < n.children.size(); ++i)
-        if (member(n.children[i], x, !closed)) return false;
-      return true;
-  }
-  return false;
-}
 
 /// Exact signed distance of a single primitive, computed independently of csg_tree.cpp.
 template <int D>

@@ -13,29 +13,21 @@
 namespace wellspaced {
 namespace {
 
-/// min ||p - q|| / min(g(p), g(q)) over all pairs closer than max(g(p), g(q)), by an x-sweep.
+/// min ||p - q|| / min(g(p), g(q)) over all pairs closer than max(g(p), g(q)), by an x-sweep:
+/// from each point, both ways along x, every point nearer in x than its own g.
 double sweepSpacingRatio(const std::vector<std::array<double, 3>>& pts, const std::vector<double>& g) {
   std::vector<std::size_t> order(pts.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](auto a, auto b) { return pts[a][0] < pts[b][0]; });
   double worst = std::numeric_limits<double>::infinity();
+  auto pair = [&](std::size_t i, std::size_t j) {
+    const double dx = pts[i][0] - pts[j][0], dy = pts[i][1] - pts[j][1], dz = pts[i][2] - pts[j][2];
+    worst = std::min(worst, std::sqrt(dx * dx + dy * dy + dz * dz) / std::min(g[i], g[j]));
+  };
   for (std::size_t a = 0; a < order.size(); ++a) {
     const std::size_t i = order[a];
-    for (std::size_t b = a + 1; b < order.size() && pts[order[b]][0] - pts[i][0] < g[i]; ++b) {
-      const std::size_t j = order[b];
-      const double dx = pts[i][0] - pts[j][0], dy = pts[i][1] - pts[j][1], dz = pts[i][2] - pts[j][2];
-      worst = std::min(worst, std::sqrt(dx * dx + dy * dy + dz * dz) / std::min(g[i], g[j]));
-    }
-  }
-  // Pairs whose distance is below g(q) but not g(p), for p before q, are met from q's side only
-  // when q comes first; sweep again backwards to meet them.
-  for (std::size_t a = order.size(); a-- > 0;) {
-    const std::size_t i = order[a];
-    for (std::size_t b = a; b-- > 0 && pts[i][0] - pts[order[b]][0] < g[i];) {
-      const std::size_t j = order[b];
-      const double dx = pts[i][0] - pts[j][0], dy = pts[i][1] - pts[j][1], dz = pts[i][2] - pts[j][2];
-      worst = std::min(worst, std::sqrt(dx * dx + dy * dy + dz * dz) / std::min(g[i], g[j]));
-    }
+    for (std::size_t b = a + 1; b < order.size() && pts[order[b]][0] - pts[i][0] < g[i]; ++b) pair(i, order[b]);
+    for (std::size_t b = a; b-- > 0 && pts[i][0] - pts[order[b]][0] < g[i];) pair(i, order[b]);
   }
   return worst;
 }

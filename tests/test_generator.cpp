@@ -5,6 +5,7 @@
 #include <random>
 
 #include "checks.h"
+#include "csg_builders.h"
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/octree.h"
 
@@ -20,26 +21,10 @@ AABB<D> unitBox() {
 
 template <int D>
 CsgNode<D> boxNode(const AABB<D>& b) {
-  CsgNode<D> n;
-  n.op = CsgOp::Box;
-  n.box = b;
-  return n;
+  return test::makeBox<D>(b.lo, b.hi);
 }
-template <int D>
-CsgNode<D> sphereNode(const Vec<D>& c, double r) {
-  CsgNode<D> n;
-  n.op = CsgOp::Sphere;
-  n.center = c;
-  n.radius = r;
-  return n;
-}
-template <int D>
-CsgNode<D> opNode(CsgOp op, std::vector<CsgNode<D>> children) {
-  CsgNode<D> n;
-  n.op = op;
-  n.children = std::move(children);
-  return n;
-}
+using test::makeOp;
+using test::makeSphere;
 
 /// A random CSG of boxes and spheres around the unit box, never empty.
 template <int D>
@@ -54,10 +39,10 @@ CsgNode<D> randomDomain(std::mt19937_64& rng) {
   const double r = 0.15 + 0.25 * u(rng);
   switch (rng() % 5) {
     case 0: return boxNode(box);
-    case 1: return opNode<D>(CsgOp::Difference, {boxNode(box), sphereNode(c, r)});
-    case 2: return opNode<D>(CsgOp::Union, {boxNode(box), sphereNode(box.hi, r)});
-    case 3: return opNode<D>(CsgOp::Intersection, {boxNode(box), sphereNode(box.center(), 0.55)});
-    default: return opNode<D>(CsgOp::Union, {sphereNode(c, r), sphereNode(box.center(), 0.3)});
+    case 1: return makeOp<D>(CsgOp::Difference, {boxNode(box), makeSphere<D>(c, r)});
+    case 2: return makeOp<D>(CsgOp::Union, {boxNode(box), makeSphere<D>(box.hi, r)});
+    case 3: return makeOp<D>(CsgOp::Intersection, {boxNode(box), makeSphere<D>(box.center(), 0.55)});
+    default: return makeOp<D>(CsgOp::Union, {makeSphere<D>(c, r), makeSphere<D>(box.center(), 0.3)});
   }
 }
 

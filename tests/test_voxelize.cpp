@@ -1,6 +1,8 @@
 // Tests of the OpenVDB distance grid (voxelize.h) against analytic and brute-force distances.
 #include <gtest/gtest.h>
 
+#include "csg_builders.h"
+
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -20,25 +22,9 @@ using V3 = Vec<3>;
 
 V3 v3(double x, double y, double z) { return V3{{x, y, z}}; }
 
-CsgNode<3> box(const V3& lo, const V3& hi) {
-  CsgNode<3> n;
-  n.op = CsgOp::Box;
-  n.box = {lo, hi};
-  return n;
-}
-CsgNode<3> sphere(const V3& c, double r) {
-  CsgNode<3> n;
-  n.op = CsgOp::Sphere;
-  n.center = c;
-  n.radius = r;
-  return n;
-}
-CsgNode<3> op(CsgOp o, std::vector<CsgNode<3>> children) {
-  CsgNode<3> n;
-  n.op = o;
-  n.children = std::move(children);
-  return n;
-}
+CsgNode<3> box(const V3& lo, const V3& hi) { return test::makeBox<3>(lo, hi); }
+CsgNode<3> sphere(const V3& c, double r) { return test::makeSphere<3>(c, r); }
+CsgNode<3> op(CsgOp o, std::vector<CsgNode<3>> children) { return test::makeOp<3>(o, std::move(children)); }
 
 // ---------------------------------------------------------------------------------------------
 // Reference distances
@@ -59,35 +45,7 @@ double boxDistance(const V3& lo, const V3& hi, const V3& x) {
   return inside ? -m : std::sqrt(s);
 }
 
-/// Closed (open) membership of a CSG expression without signed distances.
-bool member(const CsgNode<3>& n, const V3& x, bool closed) {
-  switch (n.op) {
-    case CsgOp::Box:
-      for (int i = 0; i < 3; ++i)
-        if (closed ? (x[i] < n.box.lo[i] || x[i] > n.box.hi[i])
-                   : (x[i] <= n.box.lo[i] || x[i] >= n.box.hi[i]))
-          return false;
-      return true;
-    case CsgOp::Sphere: {
-      const double s = squaredNorm(x - n.center);
-      return closed ? s <= n.radius * n.radius : s < n.radius * n.radius;
-    }
-    case CsgOp::Union:
-      for (const auto& c : n.children)
-        if (member(c, x, closed)) return true;
-      return false;
-    case CsgOp::Intersection:
-      for (const auto& c : n.children)
-        if (!member(c, x, closed)) return false;
-      return true;
-    case CsgOp::Difference:
-      if (!member(n.children.front(), x, closed)) return false;
-      for (size_t i = 1; i < n.children.size(); ++i)
-        if (member(n.children[i], x, !closed)) return false;
-      return true;
-  }
-  return false;
-}
+bool member(const CsgNode<3>& n, const V3& x, bool closed) { return test::member<3>(n, x, closed); }
 
 void collect(const CsgNode<3>& n, std::vector<const CsgNode<3>*>& out) {
   if (n.op == CsgOp::Box || n.op == CsgOp::Sphere) {
