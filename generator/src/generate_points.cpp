@@ -10,6 +10,7 @@
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/random.h"
+#include "flat_hash_map.h"
 
 namespace wellspaced {
 
@@ -25,7 +26,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 template <int D>
 class LocalSeedIndex {
  public:
-  LocalSeedIndex(const Vec<D>& origin, double rootSide) : origin_(origin), rootSide_(rootSide) { grow(); }
+  LocalSeedIndex(const Vec<D>& origin, double rootSide) : origin_(origin), rootSide_(rootSide) {}
 
   void insert(const Vec<D>& q, double g) {
     int level = levelFor(g);
@@ -33,16 +34,7 @@ class LocalSeedIndex {
     const std::uint32_t id = std::uint32_t(points_.size());
     points_.push_back(q);
     spacing_.push_back(g);
-    if (2 * (used_ + 1) > slots_.size()) grow();
-    Slot& slot = probe(key);
-    if (slot.key == 0) {
-      slot.key = key;
-      ++used_;
-      next_.push_back(kNone);
-    } else {
-      next_.push_back(slot.head);
-    }
-    slot.head = id;
+    next_.push_back(heads_.put(key, id));
     minLevel_ = std::min(minLevel_, level);
     maxLevel_ = std::max(maxLevel_, level);
   }
@@ -85,10 +77,9 @@ class LocalSeedIndex {
   }
 
  private:
-  static constexpr std::uint32_t kNone = 0xffffffffu;
+  static constexpr std::uint32_t kNone = FlatHashMap::kAbsent;
   bool cellConflicts(int level, const ICoord<D>& c, const Vec<D>& p, double g) const {
-    const Slot& slot = probe(cellKey(level, c));
-    for (std::uint32_t id = slot.key != 0 ? slot.head : kNone; id != kNone; id = next_[id]) {
+    for (std::uint32_t id = heads_.find(cellKey(level, c)); id != kNone; id = next_[id]) {
       const double m = std::min(g, spacing_[id]);
       if (squaredNorm(p - points_[id]) < m * m) return true;
     }
@@ -119,30 +110,12 @@ class LocalSeedIndex {
     return c;
   }
 
-  // Open addressing with linear probing; key 0 marks an empty slot (node keys are never 0).
-  struct Slot {
-    std::uint64_t key = 0;
-    std::uint32_t head = kNone;
-  };
-  Slot& probe(std::uint64_t key) const {
-    const std::size_t mask = slots_.size() - 1;
-    for (std::size_t i = mix64(key) & mask;; i = (i + 1) & mask)
-      if (slots_[i].key == key || slots_[i].key == 0) return slots_[i];
-  }
-  void grow() {
-    std::vector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()));
-    old.swap(slots_);
-    for (const Slot& s : old)
-      if (s.key != 0) probe(s.key) = s;
-  }
-
   Vec<D> origin_;
   double rootSide_;
   std::vector<Vec<D>> points_;
   std::vector<double> spacing_;
   std::vector<std::uint32_t> next_;
-  mutable std::vector<Slot> slots_;
-  std::size_t used_ = 0;
+  FlatHashMap heads_;  ///< cell key -> newest seed in the cell (a list through next_)
   int minLevel_ = kMaxIndexLevel + 1;
   int maxLevel_ = -1;
 };
