@@ -9,7 +9,7 @@ function(wellspaced_test name library)
 endfunction()
 
 wellspaced_test(test_fields wellspaced_fields test_fields.cpp)
-wellspaced_test(test_csg wellspaced_csg test_csg.cpp test_voxelize.cpp)
+wellspaced_test(test_csg wellspaced_csg test_csg.cpp test_voxelize.cpp test_sharp_features.cpp)
 wellspaced_test(test_generator wellspaced_generator test_generator.cpp)
 wellspaced_test(test_scene wellspaced_plugin test_scene.cpp)
 wellspaced_test(test_cli nlohmann_json::nlohmann_json test_cli.cpp)
