@@ -162,6 +162,35 @@ TEST(Generator, SameSeedSamePointsForAnyThreadCount) {
     ASSERT_EQ(one2d.result.points[i], two2d.result.points[i]);
 }
 
+TEST(Generator, FixedSeedsLeadAndRepelCandidates) {
+  // A plane of fixed seeds across the cube (a lattice of pitch 1.5 g), as the boundary pass
+  // will place lower-dimensional seeds before the interior.
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const double h = 0.05;
+  auto field = makeConstantField<3>(h);
+  FixedSeeds<3> fixed;
+  for (int i = 0; i * 1.5 * h <= 1; ++i)
+    for (int j = 0; j * 1.5 * h <= 1; ++j) {
+      fixed.points.push_back(Vec<3>{{i * 1.5 * h, j * 1.5 * h, 0.5}});
+      fixed.spacing.push_back(h);
+    }
+  PointGenerationOptions o;
+  o.seed = 9;
+  const auto r = generateWellSpacedPoints(cube, *field, 1.0, o, fixed);
+  ASSERT_GT(r.points.size(), fixed.points.size() + 1000);
+  EXPECT_EQ(r.stats.fixedPoints, fixed.points.size());
+  for (std::size_t i = 0; i < fixed.points.size(); ++i) ASSERT_EQ(r.points[i], fixed.points[i]);
+  EXPECT_GE(test::bruteForceSpacingRatio(r.points, r.spacing), 1.0);
+  std::mt19937_64 rng(4);
+  double worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec<3> x = uniformIn(AABB<3>{Vec<3>::filled(h), Vec<3>::filled(1 - h)}, rng);
+    worst = std::max(worst, test::nearestDistance(r.points, x) / h);
+  }
+  EXPECT_LE(worst, 2.0);
+  EXPECT_THROW(generateWellSpacedPoints(cube, *field, 1.0, o, FixedSeeds<3>{{Vec<3>{}}, {}}), std::invalid_argument);
+}
+
 template <int D>
 void checkOctree(std::uint64_t sceneSeed, double cap, int L) {
   std::mt19937_64 rng(sceneSeed);

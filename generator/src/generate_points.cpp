@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
@@ -172,7 +173,11 @@ double estimatePointsLowerBound(const CsgDomain<D>& domain, const SpacingField<D
 
 template <int D>
 PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
-                                                  double scale, const PointGenerationOptions& options) {
+                                                  double scale, const PointGenerationOptions& options,
+                                                  const FixedSeeds<D>& fixed) {
+  if (fixed.points.size() != fixed.spacing.size())
+    throw std::invalid_argument("fixed seeds: " + std::to_string(fixed.points.size()) + " points but " +
+                                std::to_string(fixed.spacing.size()) + " spacing values");
   PointGenerationResult<D> result;
   PointGenerationStats& stats = result.stats;
   const int L = options.oversampling;
@@ -204,7 +209,12 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   stats.octreeDepth = tree.depth();
   stats.candidatesGenerated = std::uint64_t(cellsPerLeaf) * leaves.size();
   stats.secondsOctree = secondsSince(t0);
-  if (leaves.empty()) return result;
+  if (leaves.empty()) {
+    result.points = fixed.points;
+    result.spacing = fixed.spacing;
+    stats.points = stats.fixedPoints = fixed.points.size();
+    return result;
+  }
 
   // 2. Tiles: nodes of one level, no smaller than the largest g (so that same-colour tiles, one
   // tile apart, cannot conflict) and no smaller than any leaf (so a leaf lies in one tile).
@@ -239,6 +249,19 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
                                [](const Tile<D>& t, std::uint64_t c) { return t.code < c; });
     return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
   };
+
+  // The fixed seeds by tile (also tiles without leaves: their seeds still repel neighbours).
+  auto tileOf = [&](const Vec<D>& x) {
+    const double side = tree.side(tileLevel);
+    const long last = (long(1) << tileLevel) - 1;
+    ICoord<D> c;
+    for (int i = 0; i < D; ++i)
+      c[i] = std::uint32_t(std::clamp(long(std::floor((x[i] - tree.rootLo()[i]) / side)), 0L, last));
+    return mortonEncode<D>(c);
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile(fixed.points.size());
+  for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile[i] = {tileOf(fixed.points[i]), i};
+  std::sort(fixedByTile.begin(), fixedByTile.end());
 
   constexpr int kColours = 1 << D;
   std::array<std::vector<std::size_t>, kColours> byColour;
@@ -299,8 +322,12 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
         self = self && (o % 3) == 1;
         n[i] = std::uint32_t(v);
       }
-      if (!valid || self) continue;
-      const long nt = findTile(mortonEncode<D>(n));
+      if (!valid) continue;
+      const std::uint64_t code = mortonEncode<D>(n);
+      for (auto it = std::lower_bound(fixedByTile.begin(), fixedByTile.end(), std::make_pair(code, 0u));
+           it != fixedByTile.end() && it->first == code; ++it)
+        if (halo.contains(fixed.points[it->second])) index.insert(fixed.points[it->second], fixed.spacing[it->second]);
+      const long nt = self ? -1 : findTile(code);
       if (nt < 0) continue;
       const Tile<D>& other = tiles[nt];
       for (std::size_t s = 0; s < other.seeds.size(); ++s)
@@ -337,8 +364,12 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
     total += tiles[t].seeds.size();
     stats.candidates += candidatesPerTile[t];
   }
+  stats.fixedPoints = fixed.points.size();
+  total += fixed.points.size();
   result.points.reserve(total);
   result.spacing.reserve(total);
+  result.points = fixed.points;
+  result.spacing = fixed.spacing;
   for (auto& tile : tiles) {
     result.points.insert(result.points.end(), tile.seeds.begin(), tile.seeds.end());
     result.spacing.insert(result.spacing.end(), tile.spacing.begin(), tile.spacing.end());
@@ -351,8 +382,8 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
 }
 
 template PointGenerationResult<2> generateWellSpacedPoints<2>(const CsgDomain<2>&, const SpacingField<2>&, double,
-                                                              const PointGenerationOptions&);
+                                                              const PointGenerationOptions&, const FixedSeeds<2>&);
 template PointGenerationResult<3> generateWellSpacedPoints<3>(const CsgDomain<3>&, const SpacingField<3>&, double,
-                                                              const PointGenerationOptions&);
+                                                              const PointGenerationOptions&, const FixedSeeds<3>&);
 
 }  // namespace wellspaced

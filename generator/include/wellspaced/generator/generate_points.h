@@ -32,12 +32,21 @@ struct PointGenerationStats {
   int octreeDepth = 0;
   std::uint64_t candidatesGenerated = 0; ///< L^D per leaf
   std::uint64_t candidates = 0;          ///< candidates inside the domain (the oversampling P)
-  std::uint64_t points = 0;              ///< seeds (the maximal independent set S)
+  std::uint64_t points = 0;              ///< seeds (the maximal independent set S), fixed ones included
+  std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
   std::uint64_t tiles = 0;               ///< tiles of the parallel filter
   int tileLevel = 0;
   double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
   double secondsOctree = 0;
   double secondsFilter = 0;              ///< oversampling and filtering
+};
+
+/// Seeds placed before the filter (e.g. on the domain's boundary): candidates conflict with them
+/// by the same rule ||p - q|| < min(g(p), g(q)), with g(q) given here; they lead the result.
+template <int D>
+struct FixedSeeds {
+  std::vector<Vec<D>> points;
+  std::vector<double> spacing;  ///< g at each point (length units), same size as points
 };
 
 template <int D>
@@ -55,9 +64,12 @@ struct PointGenerationResult {
 /// @param domain the CSG domain (exact membership decides which candidates are kept)
 /// @param field the spacing formula ls (bound to its distance grid if it has boundary terms)
 /// @param scale the factor of the paper's Lemma 6 (beta / alpha, or 1)
+/// @param fixed seeds that are part of the set from the start (none by default)
 /// @throw LimitError if the octree or the point count would exceed options.maxPoints
+/// @throw std::invalid_argument if fixed.points and fixed.spacing differ in size
 template <int D>
 PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
-                                                  double scale, const PointGenerationOptions& options);
+                                                  double scale, const PointGenerationOptions& options,
+                                                  const FixedSeeds<D>& fixed = FixedSeeds<D>{});
 
 }  // namespace wellspaced
