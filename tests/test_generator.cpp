@@ -8,6 +8,7 @@
 #include "csg_builders.h"
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/sample_sharp_features.h"
 
 namespace wellspaced {
 namespace {
@@ -189,6 +190,56 @@ TEST(Generator, FixedSeedsLeadAndRepelCandidates) {
   }
   EXPECT_LE(worst, 2.0);
   EXPECT_THROW(generateWellSpacedPoints(cube, *field, 1.0, o, FixedSeeds<3>{{Vec<3>{}}, {}}), std::invalid_argument);
+}
+
+TEST(BoundaryPass, CornersAndCreasesAreSampledOnTheirCurves) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int scene = 0; scene < 8; ++scene) {
+    SCOPED_TRACE("scene " + std::to_string(scene));
+    const Vec<3> c{{u(rng), u(rng), 0.5 + 0.5 * u(rng)}};
+    const CsgOp op = scene % 2 ? CsgOp::Difference : CsgOp::Union;
+    const CsgDomain<3> domain(makeOp<3>(op, {boxNode(AABB<3>{Vec<3>::filled(0), Vec<3>{{1, 1, 0.6}}}),
+                                             makeSphere<3>(c, 0.2 + 0.2 * u(rng))}));
+    const FieldPtr<3> field = randomSpacing<3>(rng, 0.08);
+    const double alpha = boundLipschitz(*field, domain.bounds()).alpha;
+    const double scale = alpha >= 0.4 ? 0.4 / alpha : 1;
+    const SharpFeatures features = findSharpFeatures(domain);
+    const FeatureSeeds fs = sampleSharpFeatures(features, *field, scale, 5);
+    const auto& pts = fs.seeds.points;
+    // Every corner is a seed, first.
+    ASSERT_GE(features.corners.size(), 8u);
+    // The box edges alone (length 10.4) need more than 10.4 / (3 max g) seeds to be covered.
+    ASSERT_GE(pts.size(), features.corners.size() + std::size_t(10.4 / (3 * 0.08)));
+    for (std::size_t i = 0; i < features.corners.size(); ++i) {
+      EXPECT_EQ(pts[i], features.corners[i]);
+      EXPECT_EQ(fs.dimension[i], 0);
+    }
+    // Crease seeds on both of their surfaces, to 1e-9 relative, and on the boundary.
+    for (std::size_t i = features.corners.size(); i < pts.size(); ++i) {
+      EXPECT_EQ(fs.dimension[i], 1);
+      for (const SurfaceId& sid : fs.surfaces[i]) {
+        const CsgNode<3>& p = *domain.primitives()[sid.primitive];
+        const double off = p.op == CsgOp::Sphere
+                               ? std::abs(distance(pts[i], p.center) - p.radius)
+                               : std::abs(pts[i][sid.face / 2] - (sid.face % 2 ? p.box.hi[sid.face / 2] : p.box.lo[sid.face / 2]));
+        EXPECT_LE(off, 1e-9);
+      }
+      EXPECT_LE(std::abs(domain.signedBound(pts[i])), 1e-9);
+      EXPECT_DOUBLE_EQ(fs.seeds.spacing[i], scale * field->value(pts[i]));
+    }
+    // Spacing wherever a crease seed is involved (corners are kept even when closer).
+    for (std::size_t i = features.corners.size(); i < pts.size(); ++i)
+      for (std::size_t j = 0; j < pts.size(); ++j)
+        if (j != i) ASSERT_GE(distance(pts[i], pts[j]), std::min(fs.seeds.spacing[i], fs.seeds.spacing[j]));
+    // Coverage along the creases: Lemma 5 in one dimension.
+    const double delta = 2 + scale * alpha;
+    for (const CreaseCurve& crease : features.creases)
+      for (int k = 0; k <= 20; ++k) {
+        const Vec<3> x = crease.pointAtLength(crease.length() * k / 20.0);
+        EXPECT_LE(test::nearestDistance(pts, x), delta * scale * field->value(x));
+      }
+  }
 }
 
 template <int D>
