@@ -18,37 +18,27 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "node_support.h"
 
 namespace wellspaced {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Relative rounding slack applied to distance bounds (see the file comment).
-constexpr double kSlack = 1e-12;
 /// (4 pi / 3)^(1/3).
 constexpr double kPlummerK0 = 1.6119919540164696;
 
 // ---------------------------------------------------------------------------------------------
 // Formatting and validation.
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-template <int D>
-std::string vec(const Vec<D>& v) {
-  std::string s = "[";
-  for (int i = 0; i < D; ++i) s += (i ? ", " : "") + num(v[i]);
-  return s + "]";
-}
+using detail::kSlack;
+using detail::num;
+using detail::vec;
 
 template <int D, size_t N>
 std::string vecs(const std::array<Vec<D>, N>& vs) {
@@ -333,15 +323,7 @@ struct TetrahedronGeom {
 // ---------------------------------------------------------------------------------------------
 // Nodes.
 
-/// Nodes without a boundary term share these answers.
-template <int D>
-class LeafNode : public SpacingField<D> {
- public:
-  double boundaryReach(const AABB<D>&, double) const override { return 0; }
-  void bindBoundary(const std::shared_ptr<const BoundaryDistance<D>>&) override {}
-  bool usesBoundary() const override { return false; }
-  double smallestBoundarySize() const override { return kInf; }
-};
+using detail::LeafNode;
 
 template <int D>
 class ConstantNode final : public LeafNode<D> {
