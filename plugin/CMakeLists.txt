@@ -1,13 +1,27 @@
 # plugin: the public API (scene, generate, writers) and the command-line tool.
+# The only CGAL code (cgal/): CGAL's types and compile flags stay inside this library.
+add_library(wellspaced_cgal STATIC cgal/delaunay.cpp)
+target_include_directories(wellspaced_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wellspaced_cgal PRIVATE CGAL::CGAL CGAL::TBB_support wellspaced_csg)
+
 add_library(wellspaced_plugin
   src/scene_parser.cpp
   src/generate.cpp
   src/report.cpp
-  src/seed_io.cpp)
+  src/seed_io.cpp
+  src/seed_reader.cpp
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/poisson.cpp
+  src/certificate.cpp
+  src/svg_chart.cpp
+  src/samples_reader.cpp
+  src/spacing_slice.cpp)
 target_include_directories(wellspaced_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wellspaced_plugin
   PUBLIC wellspaced_generator wellspaced_fields wellspaced_csg
-  PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE wellspaced_cgal nlohmann_json::nlohmann_json fmt::fmt PNG::PNG)
 
-add_executable(wellspaced cli/main.cpp cli/command_generate.cpp)
+add_executable(wellspaced cli/main.cpp cli/command_generate.cpp cli/command_mesh.cpp cli/command_check.cpp
+  cli/command_poisson.cpp cli/command_plummer.cpp cli/command_field.cpp)
 target_link_libraries(wellspaced PRIVATE wellspaced_plugin CLI11::CLI11 fmt::fmt)

@@ -65,7 +65,7 @@ inline std::vector<BrokenScene> brokenScenes() {
        "got an object with 2 keys"},
       {"unknown spacing node", "{" + kBox + R"(, "spacing": {"gaussian": 0.1}})",
        "bad.json: /spacing/gaussian: unknown key (expected one of: constant, point, segment, sphere, box, triangle, "
-       "tetrahedron, boundary, plummer, min, scale)"},
+       "tetrahedron, boundary, plummer, min, scale, hessian, samples)"},
       {"wrong format", R"({"format": "wellspaced-scene/2", )" + kBox + "," + kSpacing + "}",
        "bad.json: /format: expected \"wellspaced-scene/1\", got the string \"wellspaced-scene/2\""},
       {"dimension 4", R"({"dimension": 4, )" + kBox + "," + kSpacing + "}", "bad.json: /dimension: expected 2 or 3, got 4"},

@@ -1,68 +1,19 @@
 // The command-line tool as a user meets it: exit codes, messages naming the file, no partial
 // output, identical files for any thread count, and files that other readers accept.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "broken_scenes.h"
+#include "cli_fixture.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("wellspaced-cli-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Outcome run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(WELLSPACED_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome o;
-    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = readFile(out);
-    o.err = readFile(err);
-    fs::remove(out);
-    fs::remove(err);
-    return o;
-  }
-  std::string example(const char* name) { return std::string(WELLSPACED_SOURCE_DIR) + "/examples/" + name; }
-  fs::path write(const char* name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  std::vector<std::string> entries() {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-  fs::path dir_;
-};
+using wellspaced::test::Cli;
+using wellspaced::test::Outcome;
+using wellspaced::test::readFile;
 
 TEST_F(Cli, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run("").code, 2);

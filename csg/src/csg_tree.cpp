@@ -51,29 +51,38 @@ AABB<D> nodeBounds(const CsgNode<D>& n) {
   return {};
 }
 
+/// A node's value and the primitive it comes from: min and max pass one child's value through.
+struct Decided {
+  double value;
+  int primitive;
+};
+
 template <int D>
-double nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
+Decided nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   switch (n.op) {
     case CsgOp::Box:
     case CsgOp::Sphere:
-      return primitiveSignedDistance(n, x);
+      return {primitiveSignedDistance(n, x), n.primitiveId};
     case CsgOp::Union: {
-      double v = std::numeric_limits<double>::infinity();
-      for (const auto& c : n.children) v = std::min(v, nodeValue(c, x));
+      Decided v{std::numeric_limits<double>::infinity(), -1};
+      for (const auto& c : n.children)
+        if (const Decided d = nodeValue(c, x); d.value < v.value) v = d;
       return v;
     }
     case CsgOp::Intersection: {
-      double v = -std::numeric_limits<double>::infinity();
-      for (const auto& c : n.children) v = std::max(v, nodeValue(c, x));
+      Decided v{-std::numeric_limits<double>::infinity(), -1};
+      for (const auto& c : n.children)
+        if (const Decided d = nodeValue(c, x); d.value > v.value) v = d;
       return v;
     }
     case CsgOp::Difference: {
-      double v = nodeValue(n.children.front(), x);
-      for (size_t i = 1; i < n.children.size(); ++i) v = std::max(v, -nodeValue(n.children[i], x));
+      Decided v = nodeValue(n.children.front(), x);
+      for (size_t i = 1; i < n.children.size(); ++i)
+        if (const Decided d = nodeValue(n.children[i], x); -d.value > v.value) v = {-d.value, d.primitive};
       return v;
     }
   }
-  return 0;
+  return {0, -1};
 }
 
 }  // namespace
@@ -93,7 +102,12 @@ CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
 
 template <int D>
 double CsgDomain<D>::signedBound(const Vec<D>& x) const {
-  return nodeValue(root_, x);
+  return nodeValue(root_, x).value;
+}
+
+template <int D>
+int CsgDomain<D>::decidingPrimitive(const Vec<D>& x) const {
+  return nodeValue(root_, x).primitive;
 }
 
 template <int D>

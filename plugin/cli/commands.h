@@ -13,5 +13,10 @@ namespace wellspaced::cli {
 using Runner = std::function<int()>;
 
 Runner addGenerateCommand(CLI::App& app);
+Runner addMeshCommand(CLI::App& app);
+Runner addCheckCommand(CLI::App& app);
+Runner addPoissonCommand(CLI::App& app);
+Runner addPlummerCommand(CLI::App& app);
+Runner addFieldCommand(CLI::App& app);
 
 }  // namespace wellspaced::cli

@@ -15,6 +15,11 @@ int main(int argc, char** argv) {
   // Each runner returns -1 when its subcommand was not the one given.
   const std::vector<wellspaced::cli::Runner> commands = {
       wellspaced::cli::addGenerateCommand(app),
+      wellspaced::cli::addMeshCommand(app),
+      wellspaced::cli::addCheckCommand(app),
+      wellspaced::cli::addPoissonCommand(app),
+      wellspaced::cli::addPlummerCommand(app),
+      wellspaced::cli::addFieldCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -47,6 +48,41 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
   }
 }
 
+/// What alpha and the scale mean for one plummer term (see PlummerTermReport).
+template <int D>
+PlummerTermReport plummerTermReport(const PlummerTerm& term, const AABB<D>& domainBox, const Report& report) {
+  PlummerTermReport r;
+  r.path = term.path;
+  Vec<D> center;
+  for (int i = 0; i < D; ++i) center[i] = term.center[i];
+  r.reach = domainBox.farthestDistanceTo(center);
+  r.radiusBeta = plummerRadiusOfSlope(report.beta / term.factor, term.stars, term.scale);
+  r.slopeAtReach = term.factor * plummerSpacingDerivative(r.reach, term.stars, term.scale);
+  char text[400];
+  if (r.reach <= r.radiusBeta) {
+    r.action = "within";
+    std::snprintf(text, sizeof text,
+                  "the domain stays within r = %.4g of the center, inside the radius r_beta = %.4g where ls' = beta: "
+                  "the term's slope is at most %.4g there",
+                  r.reach, r.radiusBeta, r.slopeAtReach);
+  } else if (report.scale == 1) {
+    r.action = "capped";
+    std::snprintf(text, sizeof text,
+                  "the domain reaches r = %.4g beyond the radius r_beta = %.4g where ls' = beta (slope %.4g at r = %.4g), "
+                  "but alpha over the domain is %.4g < beta: the term is capped by the other terms of its min where it "
+                  "is steep; g not scaled",
+                  r.reach, r.radiusBeta, r.slopeAtReach, r.reach, report.lipschitz);
+  } else {
+    r.action = "scaled";
+    std::snprintf(text, sizeof text,
+                  "the domain reaches r = %.4g beyond the radius r_beta = %.4g where ls' = beta (slope %.4g at r = %.4g); "
+                  "alpha over the domain is %.4g >= beta, so g was scaled by beta/alpha = %.4g",
+                  r.reach, r.radiusBeta, r.slopeAtReach, r.reach, report.lipschitz, report.scale);
+  }
+  r.summary = text;
+  return r;
+}
+
 template <int D>
 Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
   Report report;
@@ -76,6 +112,8 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
     report.scale = scene.generator.beta / alpha.alpha;
   }
   report.delta = 2 + report.scale * report.lipschitz;
+  for (const PlummerTerm& term : scene.plummerTerms)
+    report.plummer.push_back(plummerTermReport<D>(term, geometry.domain->bounds(), report));
   return report;
 }
 

@@ -21,6 +21,14 @@ std::string reportToJson(const Report& r) {
   j["seed"] = r.seed;
   j["threads"] = r.threads;
   j["formula"] = r.formula;
+  j["plummer"] = nlohmann::ordered_json::array();
+  for (const PlummerTermReport& p : r.plummer)
+    j["plummer"].push_back({{"path", p.path},
+                            {"reach", p.reach},
+                            {"radius_beta", p.radiusBeta},
+                            {"slope_at_reach", p.slopeAtReach},
+                            {"action", p.action},
+                            {"summary", p.summary}});
   j["grid"] = {{"needed", r.voxelSize > 0}, {"band_width", r.bandWidth}, {"active_voxels", r.gridVoxels},
                {"bytes", r.gridBytes}};
   j["octree"] = {{"depth", g.octreeDepth},

@@ -10,7 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "samples_reader.h"
 #include "wellspaced/errors.h"
+#include "wellspaced/fields/data_fields.h"
 #include "wellspaced/scene.h"
 
 namespace wellspaced {
@@ -193,10 +195,105 @@ double grading(const Node& body) {
   return body.has("grading") ? body.child("grading").nonNegative() : 1.0;
 }
 
+/// What parsing a spacing node needs besides the node itself.
 template <int D>
-FieldPtr<D> parseSpacing(const Node& n) {
+struct SpacingContext {
+  std::string folder;                      ///< the scene file's folder: relative file names start there
+  AABB<D> domainBox;                       ///< a hessian node's lattice covers it
+  std::vector<PlummerTerm>* plummerTerms;  ///< where the plummer terms are collected
+};
+
+/// A file named by the scene, relative to the scene file's folder unless absolute.
+std::string resolvePath(const std::string& folder, const std::string& name) {
+  if (name.empty() || name[0] == '/' || folder.empty()) return name;
+  return folder + "/" + name;
+}
+
+std::string fileName(const Node& n) {
+  if (!n.json().is_string() || n.json().get<std::string>().empty()) n.expected("a file name");
+  return n.json().get<std::string>();
+}
+
+std::string variableList(int dimension) { return dimension == 3 ? "x, y, z" : "x, y"; }
+
+/// `hessian`: u as an expression (sampled on a lattice over the domain's box) or a .vdb grid.
+template <int D>
+FieldPtr<D> parseHessian(const Node& body, const SpacingContext<D>& ctx) {
+  body.requireObject({"u", "file", "grid", "c", "h_min", "h_max", "grading", "resolution"});
+  if (body.has("u") == body.has("file"))
+    body.fail(std::string("expected either u (an expression in ") + variableList(D) +
+              ") or file (a .vdb grid), got " + (body.has("u") ? "both" : "neither"));
+  HessianSpacing spacing;
+  spacing.c = body.has("c") ? body.child("c").positive() : 1.0;
+  spacing.hMin = body.required("h_min").positive();
+  const Node hMax = body.required("h_max");
+  spacing.hMax = hMax.positive();
+  if (spacing.hMax < spacing.hMin) hMax.expected("a number >= h_min (" + formatNumber(spacing.hMin) + ")");
+  spacing.grading = grading<D>(body);
+  if (body.has("u")) {
+    if (body.has("grid")) body.child("grid").fail("grid names a grid of a .vdb file; this node gives u, not file");
+    const Node u = body.child("u");
+    if (!u.json().is_string()) u.expected("an expression in " + variableList(D) + " (a string)");
+    int resolution = 64;
+    if (body.has("resolution")) {
+      const Node r = body.child("resolution");
+      if (!r.json().is_number_integer() || r.json().get<long>() < 2 || r.json().get<long>() > 1024)
+        r.expected("an integer in [2, 1024]");
+      resolution = int(r.json().get<long>());
+    }
+    const std::string expression = u.json().get<std::string>();
+    ScalarLattice<D> lattice;
+    try {
+      lattice = sampleExpression<D>(expression, ctx.domainBox, resolution);
+    } catch (const std::invalid_argument& e) {
+      u.fail(e.what());
+    }
+    return makeHessianField<D>(lattice, spacing, "u \"" + expression + "\"");
+  }
+  if (body.has("resolution"))
+    body.child("resolution").fail("resolution applies to u; a .vdb file brings its own voxels");
+  const Node file = body.child("file");
+  if constexpr (D == 2) {
+    file.fail("a .vdb grid is 3D; this scene has dimension 2");
+  } else {
+    const std::string name = fileName(file);
+    std::string gridName;
+    if (body.has("grid")) {
+      const Node g = body.child("grid");
+      if (!g.json().is_string() || g.json().get<std::string>().empty()) g.expected("a grid name");
+      gridName = g.json().get<std::string>();
+    }
+    ScalarLattice<3> lattice;
+    try {
+      lattice = readVdbScalarGrid(resolvePath(ctx.folder, name), gridName);
+    } catch (const InputError& e) {
+      file.fail(e.what());
+    }
+    return makeHessianField<3>(lattice, spacing, "file \"" + name + "\"" + (gridName.empty() ? "" : ", grid \"" + gridName + "\""));
+  }
+}
+
+/// `samples`: spacing values at scattered points of a CSV or PLY file.
+template <int D>
+FieldPtr<D> parseSamples(const Node& body, const SpacingContext<D>& ctx) {
+  body.requireObject({"file", "grading"});
+  const Node file = body.required("file");
+  const std::string name = fileName(file);
+  const double alpha = grading<D>(body);
+  SpacingSamples<D> samples;
+  try {
+    samples = readSpacingSamples<D>(resolvePath(ctx.folder, name));
+  } catch (const InputError& e) {
+    file.fail(e.what());
+  }
+  return makeSamplesField<D>(std::move(samples), alpha, "file \"" + name + "\"");
+}
+
+/// @param factor the product of the `scale` factors above n
+template <int D>
+FieldPtr<D> parseSpacing(const Node& n, const SpacingContext<D>& ctx, double factor) {
   const std::string kind = n.singleKey({"constant", "point", "segment", "sphere", "box", "triangle", "tetrahedron",
-                                        "boundary", "plummer", "min", "scale"});
+                                        "boundary", "plummer", "min", "scale", "hessian", "samples"});
   const Node body = n.child(kind);
   if (kind == "constant") return makeConstantField<D>(body.positive());
   if (kind == "point") {
@@ -250,16 +347,26 @@ FieldPtr<D> parseSpacing(const Node& n) {
   }
   if (kind == "plummer") {
     body.requireObject({"center", "stars", "scale"});
-    return makePlummerField<D>(body.required("center").vec<D>(), body.required("stars").positive(),
-                               body.has("scale") ? body.child("scale").positive() : 1.0);
+    PlummerTerm term;
+    term.path = body.path();
+    const Vec<D> center = body.required("center").vec<D>();
+    for (int i = 0; i < D; ++i) term.center[i] = center[i];
+    term.stars = body.required("stars").positive();
+    term.scale = body.has("scale") ? body.child("scale").positive() : 1.0;
+    term.factor = factor;
+    ctx.plummerTerms->push_back(term);
+    return makePlummerField<D>(center, term.stars, term.scale);
   }
+  if (kind == "hessian") return parseHessian<D>(body, ctx);
+  if (kind == "samples") return parseSamples<D>(body, ctx);
   if (kind == "min") {
     std::vector<FieldPtr<D>> children;
-    for (const Node& c : body.array(1, "nodes")) children.push_back(parseSpacing<D>(c));
+    for (const Node& c : body.array(1, "nodes")) children.push_back(parseSpacing<D>(c, ctx, factor));
     return makeMinField<D>(std::move(children));
   }
   body.requireObject({"by", "field"});
-  return makeScaleField<D>(body.required("by").positive(), parseSpacing<D>(body.required("field")));
+  const double by = body.required("by").positive();
+  return makeScaleField<D>(by, parseSpacing<D>(body.required("field"), ctx, factor * by));
 }
 
 /// Whether some point of the domain can be found: adaptive search over boxes that may hold one.
@@ -283,12 +390,15 @@ bool findsAPoint(const CsgDomain<D>& domain, const AABB<D>& box, int depth) {
 }
 
 template <int D>
-void parseGeometry(const Node& root, SceneGeometry<D>& geometry) {
+void parseGeometry(const Node& root, Scene& scene, SceneGeometry<D>& geometry) {
   const Node domainNode = root.required("domain");
   geometry.domain = std::make_unique<CsgDomain<D>>(parseCsg<D>(domainNode));
   if (!findsAPoint(*geometry.domain, geometry.domain->bounds(), D == 3 ? 7 : 10))
     domainNode.fail("the CSG expression describes an empty domain (no point of it was found)");
-  geometry.spacing = parseSpacing<D>(root.required("spacing"));
+  const auto slash = scene.file.find_last_of('/');
+  const SpacingContext<D> ctx{slash == std::string::npos ? "" : scene.file.substr(0, slash),
+                              geometry.domain->bounds(), &scene.plummerTerms};
+  geometry.spacing = parseSpacing<D>(root.required("spacing"), ctx, 1.0);
 }
 
 std::pair<int, int> lineAndColumn(const std::string& text, std::size_t byte) {
@@ -373,9 +483,9 @@ Scene parseScene(const std::string& text, const std::string& file) {
     if (g.has("voxel_size")) scene.grid.voxelSize = g.child("voxel_size").positive();
   }
   if (scene.dimension == 3)
-    parseGeometry<3>(root, scene.geometry3);
+    parseGeometry<3>(root, scene, scene.geometry3);
   else
-    parseGeometry<2>(root, scene.geometry2);
+    parseGeometry<2>(root, scene, scene.geometry2);
   return scene;
 }
 

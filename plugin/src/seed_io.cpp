@@ -1,61 +1,13 @@
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <string>
-#include <unistd.h>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "files.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/wellspaced.h"
 
 namespace wellspaced {
-
-namespace {
-
-std::string extensionOf(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot + 1);
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-/// A file written under a temporary name beside its destination and renamed on commit().
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path) : path_(path), temp_(path + ".tmp-" + std::to_string(::getpid())) {
-    file_ = std::fopen(temp_.c_str(), "wb");
-    if (!file_) throw InputError(path_ + ": cannot write the file (" + std::strerror(errno) + ")");
-  }
-  ~AtomicFile() {
-    if (file_) {
-      std::fclose(file_);
-      std::remove(temp_.c_str());
-    }
-  }
-  void write(const void* data, std::size_t bytes) {
-    if (bytes && std::fwrite(data, 1, bytes, file_) != bytes) fail();
-  }
-  void write(const std::string& s) { write(s.data(), s.size()); }
-  void commit() {
-    const bool ok = std::fflush(file_) == 0 && std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
-      const int err = errno;
-      std::remove(temp_.c_str());
-      throw InputError(path_ + ": cannot write the file (" + std::strerror(err) + ")");
-    }
-  }
-
- private:
-  [[noreturn]] void fail() { throw InputError(path_ + ": cannot write the file (" + std::strerror(errno) + ")"); }
-  std::string path_, temp_;
-  std::FILE* file_ = nullptr;
-};
-
-}  // namespace
 
 SeedFormat seedFormatFor(const std::string& path) {
   const std::string ext = extensionOf(path);
@@ -70,36 +22,71 @@ void writeFileAtomically(const std::string& path, const std::string& contents) {
   f.commit();
 }
 
+namespace {
+
+/// A binary little-endian PLY whose vertices have the given double properties; row(i, values)
+/// fills the properties of vertex i.
+template <class Row>
+void writeDoublePly(AtomicFile& f, std::size_t count, const std::vector<const char*>& properties, Row&& row) {
+  static_assert(sizeof(double) == 8, "PLY doubles are 8 bytes");
+  std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex {}\n",
+                                   kVersion, count);
+  for (const char* p : properties) header += fmt::format("property double {}\n", p);
+  f.write(header + "end_header\n");
+  const std::size_t width = properties.size(), rowsPerBlock = 65536;
+  std::vector<double> block(width * rowsPerBlock);
+  std::size_t filled = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    row(i, block.data() + filled * width);
+    if (++filled == rowsPerBlock) {
+      f.write(block.data(), filled * width * sizeof(double));
+      filled = 0;
+    }
+  }
+  f.write(block.data(), filled * width * sizeof(double));
+}
+
+}  // namespace
+
 void writeSeeds(const SeedSet& seeds, const std::string& path) {
   const SeedFormat format = seedFormatFor(path);
   AtomicFile f(path);
   if (format == SeedFormat::Xyz) {
-    fmt::memory_buffer buf;
-    for (const auto& p : seeds.points) {
-      fmt::format_to(std::back_inserter(buf), "{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
-      if (buf.size() > (1 << 20)) {
-        f.write(buf.data(), buf.size());
-        buf.clear();
-      }
-    }
-    f.write(buf.data(), buf.size());
+    for (const auto& p : seeds.points) f.print("{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
   } else {
-    static_assert(sizeof(double) == 8, "PLY doubles are 8 bytes");
-    f.write(fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex {}\n"
-                        "property double x\nproperty double y\nproperty double z\nproperty double spacing\n"
-                        "end_header\n",
-                        kVersion, seeds.points.size()));
-    std::vector<double> block;
-    block.reserve(4 * 65536);
-    for (std::size_t i = 0; i < seeds.points.size(); ++i) {
+    writeDoublePly(f, seeds.points.size(), {"x", "y", "z", "spacing"}, [&](std::size_t i, double* v) {
       const auto& p = seeds.points[i];
-      block.insert(block.end(), {p[0], p[1], p[2], seeds.spacing.empty() ? 0.0 : seeds.spacing[i]});
-      if (block.size() == block.capacity()) {
-        f.write(block.data(), block.size() * sizeof(double));
-        block.clear();
-      }
+      v[0] = p[0];
+      v[1] = p[1];
+      v[2] = p[2];
+      v[3] = seeds.spacing.empty() ? 0.0 : seeds.spacing[i];
+    });
+  }
+  f.commit();
+}
+
+void writeStars(const PlummerSampling& model, const PlummerStars& stars, const std::string& path) {
+  const SeedFormat format = seedFormatFor(path);
+  const bool velocities = !stars.velocities.empty();
+  AtomicFile f(path);
+  if (format == SeedFormat::Xyz) {
+    for (std::size_t i = 0; i < stars.positions.size(); ++i) {
+      const Vec<3>& p = stars.positions[i];
+      f.print("{:.17g} {:.17g} {:.17g}", p[0], p[1], p[2]);
+      if (velocities) f.print(" {:.17g} {:.17g} {:.17g}", stars.velocities[i][0], stars.velocities[i][1], stars.velocities[i][2]);
+      f.print("\n");
     }
-    f.write(block.data(), block.size() * sizeof(double));
+  } else {
+    std::vector<const char*> properties = {"x", "y", "z", "spacing"};
+    if (velocities) properties.insert(properties.end(), {"vx", "vy", "vz"});
+    const double starCount = double(model.stars);
+    writeDoublePly(f, stars.positions.size(), properties, [&](std::size_t i, double* v) {
+      const Vec<3>& p = stars.positions[i];
+      for (int k = 0; k < 3; ++k) v[k] = p[k];
+      v[3] = plummerSpacing(distance(p, model.center), starCount, model.scale);
+      if (velocities)
+        for (int k = 0; k < 3; ++k) v[4 + k] = stars.velocities[i][k];
+    });
   }
   f.commit();
 }

@@ -3,10 +3,12 @@
 ///        spacing formula, and the generator and grid settings, read from a JSON file.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "wellspaced/csg/csg_tree.h"
 #include "wellspaced/fields/spacing_field.h"
@@ -36,6 +38,16 @@ struct SceneGeometry {
   std::shared_ptr<SpacingField<D>> spacing;
 };
 
+/// A `plummer` term of the spacing formula as the parser met it, for the analysis of its slope
+/// (`field --analyze`) and the generate report.
+struct PlummerTerm {
+  std::string path;                   ///< JSON path of the node's body, e.g. "/spacing/min/1/plummer"
+  std::array<double, 3> center{};     ///< z = 0 in 2D
+  double stars = 0;                   ///< N
+  double scale = 1;                   ///< a (length units)
+  double factor = 1;                  ///< product of the `scale` factors above it: the term is factor * ls
+};
+
 /// A parsed and validated scene. Exactly one of geometry2 / geometry3 is set.
 struct Scene {
   std::string file;  ///< the file it came from, for messages
@@ -44,11 +56,13 @@ struct Scene {
   SceneGeometry<3> geometry3;
   GeneratorSettings generator;
   GridSettings grid;
+  std::vector<PlummerTerm> plummerTerms;  ///< in the order of the file
 };
 
-/// @brief Parse a scene from JSON text (comments allowed).
+/// @brief Parse a scene from JSON text (comments allowed), with the spec's nodes and the
+/// extensions `hessian` and `samples` (see the README), whose data files are read here.
 /// @param text the document
-/// @param file the name used in messages
+/// @param file the name used in messages; relative data file names start in its folder
 /// @throw InputError "FILE: /json/path: expected ..., got ..." for every violation of the format,
 ///        "FILE:LINE:COLUMN: not valid JSON: ..." for syntax errors
 Scene parseScene(const std::string& text, const std::string& file);

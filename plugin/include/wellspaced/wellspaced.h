@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "wellspaced/fields/plummer.h"
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/scene.h"
 
@@ -27,6 +28,20 @@ struct GenerateOptions {
   std::uint64_t maxPoints = 100'000'000;  ///< refuse larger work (LimitError) before doing it
   std::uint64_t maxVoxels = 400'000'000;  ///< refuse larger distance grids (LimitError)
   ProgressFn progress;                 ///< optional: (phase, fraction) on the calling thread
+};
+
+/// What the generator did about a `plummer` term, whose slope grows without bound with r: where
+/// the domain reaches beyond the radius r_beta at which the term's slope is beta, either other
+/// terms of a `min` cap it (alpha < beta) or g is scaled.
+struct PlummerTermReport {
+  std::string path;          ///< JSON path of the term
+  double reach = 0;          ///< largest distance from its center to the domain's box (length units)
+  double radiusBeta = 0;     ///< r_beta: factor * ls'(r_beta) = beta (length units)
+  double slopeAtReach = 0;   ///< factor * ls'(reach): the term's largest slope over the domain's box
+  /// "within" (reach <= r_beta), "capped" (beyond, but the formula's alpha < beta: the term never
+  /// decides the spacing where it is steep) or "scaled" (alpha >= beta: g = (beta/alpha) * spacing)
+  std::string action;
+  std::string summary;       ///< the same in one sentence with the numbers
 };
 
 /// What `generate --report` writes (the spec's "Report"), with how alpha was bounded.
@@ -44,6 +59,7 @@ struct Report {
   std::uint64_t seed = 0;
   int threads = 0;
   std::string formula;         ///< the spacing formula, as understood
+  std::vector<PlummerTermReport> plummer;  ///< one per `plummer` term, in the order of the file
   PointGenerationStats generation;
   double secondsLipschitz = 0, secondsGrid = 0, secondsWrite = 0, secondsTotal = 0;
 };
@@ -88,6 +104,34 @@ SeedFormat seedFormatFor(const std::string& path);
 /// folder and renamed, so a failed run leaves no partial file.
 /// @throw InputError if the file cannot be written (message names it)
 void writeSeeds(const SeedSet& seeds, const std::string& path);
+
+/// @brief Read seeds written by anyone: `.xyz` (the first three numbers of each line; blank and
+/// '#' lines skipped) or `.ply` (ASCII or binary of either endianness; a `vertex` element with
+/// x, y, z of any numeric type, and `spacing` if present). Points only: report is left empty.
+/// @throw InputError naming the file (and line) for anything else, e.g. "seeds.ply: expected a
+///        PLY vertex element with x, y, z properties, got element vertex with a, b, c"
+SeedSet readSeeds(const std::string& path);
+
+/// @brief Write Plummer stars: `.ply` binary little-endian with double x, y, z, spacing (the
+/// `plummer` node's ls at the star, for the model's N, a and center) and, if drawn, vx, vy, vz;
+/// `.xyz` one "x y z" line per star ("x y z vx vy vz" with velocities). Atomic as writeSeeds.
+/// @throw InputError for another extension or if the file cannot be written
+void writeStars(const PlummerSampling& model, const PlummerStars& stars, const std::string& path);
+
+/// A plane through a scene's domain, for pictures of its spacing.
+struct SliceOptions {
+  int axis = 2;          ///< the plane is x[axis] = at (0: x, 1: y, 2: z; 2D scenes: 2 only)
+  double at = 0;         ///< (length units; ignored in 2D)
+  int resolution = 0;    ///< pixels along the picture's longer side; 0: 512 for PNG, 160 for SVG
+};
+
+/// @brief Picture the formula's value (the spacing as written, before any scale) on a plane over
+/// the domain's bounding box, with a colour bar: `.png` (8-bit RGB) or `.svg`. The colour scale is
+/// logarithmic when the largest value exceeds 4 times the smallest, else linear; points outside
+/// the domain are greyed. Written atomically.
+/// @param scene a scene prepared by prepareSpacing (its boundary terms need the grid)
+/// @throw InputError for another extension, an axis out of range or a plane missing the domain's box
+void writeSpacingSlice(const Scene& scene, const SliceOptions& options, const std::string& path);
 
 /// @brief Write text to a file atomically (temporary file + rename). @throw InputError
 void writeFileAtomically(const std::string& path, const std::string& contents);

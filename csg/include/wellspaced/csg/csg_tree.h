@@ -44,6 +44,9 @@ class CsgDomain {
   /// Conservative signed distance: negative inside, positive outside, 0 on the boundary;
   /// |signedBound(x)| <= dist(x, boundary) and signedBound is 1-Lipschitz.
   double signedBound(const Vec<D>& x) const;
+  /// The primitive (its primitiveId) whose signed distance signedBound(x) passes through the
+  /// min/max expression: near the boundary, the primitive whose surface bounds the domain there.
+  int decidingPrimitive(const Vec<D>& x) const;
   /// Closed membership: signedBound(x) <= 0.
   bool contains(const Vec<D>& x) const { return signedBound(x) <= 0; }
   /// Inside / Outside when the whole closed box is provably so, Boundary otherwise.
