@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,8 +26,9 @@ double peakRssMiB() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
-/// Seconds to draw n uniform points in the unit cube and write them as binary .ply.
-double uniformFloor(std::size_t n, const std::string& path) {
+/// Seconds to draw n uniform points in the unit cube and write them as binary .ply (the best of
+/// three runs: the file system's timing varies).
+double uniformFloorOnce(std::size_t n, const std::string& path) {
   const auto t0 = Clock::now();
   wellspaced::SeedSet s;
   s.points.resize(n);
@@ -36,6 +38,10 @@ double uniformFloor(std::size_t n, const std::string& path) {
     for (double& c : p) c = wellspaced::unitInterval(h = wellspaced::mix64(h));
   wellspaced::writeSeeds(s, path);
   return seconds(t0);
+}
+
+double uniformFloor(std::size_t n, const std::string& path) {
+  return std::min({uniformFloorOnce(n, path), uniformFloorOnce(n, path), uniformFloorOnce(n, path)});
 }
 
 struct Row {

@@ -1,7 +1,8 @@
 /// @file flat_hash_map.h
-/// @brief An open-addressing hash map from nonzero 64-bit keys (tree node keys, which carry a
-///        leading 1 bit) to 32-bit values: linear probing, no deletion. Several times faster than
-///        std::unordered_map for the tree's and the filter's lookups.
+/// @brief An open-addressing hash map from nonzero 64-bit keys (cell keys, which carry a level
+///        above their coordinates) to 32-bit values: linear probing, no deletion; the filter's
+///        seed index. (The octree keeps std::unordered_set: its keys are met in Morton order,
+///        and the identity hash's locality measured faster there than scattering them.)
 #pragma once
 
 #include <cstdint>

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <unordered_set>
 
-#include "flat_hash_map.h"
 #include "wellspaced/errors.h"
 
 namespace wellspaced {
@@ -68,11 +68,11 @@ BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& 
 
   // The tree is represented by its internal nodes; every child of an internal node that is not
   // internal itself is a leaf. Keys: nodeKey(level, morton at that level).
-  FlatHashMap internal;  // key -> 0 (a set)
+  std::unordered_set<std::uint64_t> internal;
   std::vector<std::vector<std::uint64_t>> internalByLevel(kMaxTreeLevel + 1);
-  auto isInternal = [&](int level, std::uint64_t m) { return internal.contains(nodeKey<D>(level, m)); };
+  auto isInternal = [&](int level, std::uint64_t m) { return internal.count(nodeKey<D>(level, m)) != 0; };
   auto makeInternal = [&](int level, std::uint64_t m) {
-    internal.put(nodeKey<D>(level, m), 0);
+    internal.insert(nodeKey<D>(level, m));
     internalByLevel[level].push_back(m);
   };
   auto classifyNode = [&](int level, std::uint64_t m) {
@@ -153,7 +153,7 @@ BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& 
   balanceSplits_ = (internal.size() - splitsBefore) * (kChildren - 1);
 
   // Collect the kept leaves in Morton order.
-  if (internal.size() == 0) {
+  if (internal.empty()) {
     const BoxClass cls = classifyNode(0, 0);
     if (cls != BoxClass::Outside) leaves_.push_back({0, 0, cls == BoxClass::Inside});
     return;
