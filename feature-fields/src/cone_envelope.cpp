@@ -19,17 +19,6 @@ namespace {
 
 constexpr std::uint32_t kLeafSites = 8;
 
-/// Euclidean distance between two closed boxes (0 if they meet).
-template <int D>
-double boxGap(const AABB<D>& a, const AABB<D>& b) {
-  double s = 0;
-  for (int i = 0; i < D; ++i) {
-    const double g = std::max({a.lo[i] - b.hi[i], 0.0, b.lo[i] - a.hi[i]});
-    s += g * g;
-  }
-  return std::sqrt(s);
-}
-
 }  // namespace
 
 template <int D>
@@ -120,7 +109,7 @@ double ConeEnvelope<D>::value(const Vec<D>& x) const {
 
 template <int D>
 double ConeEnvelope<D>::minimum(const AABB<D>& box) const {
-  return search([&](const AABB<D>& b) { return boxGap(b, box); },
+  return search([&](const AABB<D>& b) { return b.distanceTo(box); },
                 [&](const Vec<D>& p) { return box.distanceTo(p); });
 }
 

@@ -78,17 +78,6 @@ double maxAbs(const AABB<D>& b) {
   return std::max(maxAbs(b.lo), maxAbs(b.hi));
 }
 
-/// Euclidean distance between two closed boxes (0 if they meet).
-template <int D>
-double boxGap(const AABB<D>& a, const AABB<D>& b) {
-  double s = 0;
-  for (int i = 0; i < D; ++i) {
-    const double g = std::max({a.lo[i] - b.hi[i], 0.0, b.lo[i] - a.hi[i]});
-    s += g * g;
-  }
-  return std::sqrt(s);
-}
-
 template <int D>
 Vec<D> corner(const AABB<D>& b, int mask) {
   Vec<D> c;
@@ -196,7 +185,7 @@ void convexBounds(const G& g, const AABB<D>& box, const AABB<D>& setBox, double&
                   double& hi) {
   hi = 0;
   for (int m = 0; m < (1 << D); ++m) hi = std::max(hi, g.dist(corner(box, m)));
-  lo = std::max({0.0, g.dist(box.center()) - box.halfDiagonal(), boxGap(box, setBox)});
+  lo = std::max({0.0, g.dist(box.center()) - box.halfDiagonal(), box.distanceTo(setBox)});
 }
 
 template <int D>
@@ -235,7 +224,7 @@ struct BoxGeom {
   double dist(const Vec<D>& x) const { return b.distanceTo(x); }
   void bounds(const AABB<D>& box, double& lo, double& hi) const {
     // Exact: the squared distance is a sum of per-axis convex terms d_i(x_i)^2.
-    lo = boxGap(box, b);
+    lo = box.distanceTo(b);
     double s = 0;
     for (int i = 0; i < D; ++i) {
       const double d0 = std::max({b.lo[i] - box.lo[i], 0.0, box.lo[i] - b.hi[i]});

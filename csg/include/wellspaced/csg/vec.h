@@ -115,6 +115,15 @@ struct AABB {
     }
     return std::sqrt(s);
   }
+  /// Euclidean distance between two closed boxes (0 if they meet).
+  double distanceTo(const AABB& b) const {
+    double s = 0;
+    for (int i = 0; i < D; ++i) {
+      const double d = std::max({lo[i] - b.hi[i], 0.0, b.lo[i] - hi[i]});
+      s += d * d;
+    }
+    return std::sqrt(s);
+  }
   /// Largest distance from x to a point of the box.
   double farthestDistanceTo(const Vec<D>& x) const {
     double s = 0;
