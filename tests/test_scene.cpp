@@ -17,8 +17,9 @@ namespace {
 
 using test::brokenScenes;
 
-TEST(Scene, BrokenScenesAreRefusedWithExactMessages) {
-  for (const auto& c : brokenScenes()) {
+/// Each scene must be refused with exactly its message.
+void expectRefused(const std::vector<test::BrokenScene>& cases) {
+  for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     try {
       parseScene(c.text, "bad.json");
@@ -28,6 +29,8 @@ TEST(Scene, BrokenScenesAreRefusedWithExactMessages) {
     }
   }
 }
+
+TEST(Scene, BrokenScenesAreRefusedWithExactMessages) { expectRefused(brokenScenes()); }
 
 TEST(Scene, ValidSceneParsesWithDefaultsAndComments) {
   const Scene s = parseScene(R"(// a scene
@@ -210,15 +213,7 @@ TEST(SceneDataNodes, BrokenScenesAreRefusedWithExactMessages) {
       {"samples negative grading", spacing(R"({"samples": {"file": "s.csv", "grading": -1}})"),
        "bad.json: /spacing/samples/grading: expected a number >= 0, got -1"},
   };
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.name);
-    try {
-      parseScene(c.text, "bad.json");
-      ADD_FAILURE() << "accepted a broken scene";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()), c.message);
-    }
-  }
+  expectRefused(cases);
 }
 
 TEST(SceneDataNodes, PlummerTermsAreCollectedWithTheScaleAbove) {
