@@ -231,7 +231,9 @@ TEST(BoundaryPass, CornersAndCreasesAreSampledOnTheirCurves) {
     // Spacing wherever a crease seed is involved (corners are kept even when closer).
     for (std::size_t i = features.corners.size(); i < pts.size(); ++i)
       for (std::size_t j = 0; j < pts.size(); ++j)
-        if (j != i) ASSERT_GE(distance(pts[i], pts[j]), std::min(fs.seeds.spacing[i], fs.seeds.spacing[j]));
+        if (j != i) {
+          ASSERT_GE(distance(pts[i], pts[j]), std::min(fs.seeds.spacing[i], fs.seeds.spacing[j]));
+        }
     // Coverage along the creases: Lemma 5 in one dimension.
     const double delta = 2 + scale * alpha;
     for (const CreaseCurve& crease : features.creases)
@@ -270,7 +272,9 @@ void checkOctree(std::uint64_t sceneSeed, double cap, int L) {
     // to balance a neighbour; by Lipschitz continuity (Bern-Eppstein-Gilbert) both keep g/s bounded.
     const double bound = 4 * std::sqrt(double(D)) * (2.0 / L + 2 * alpha) * 2;
     EXPECT_LE(gMin / s, bound);
-    if (leaves[i].inside) EXPECT_EQ(domain.classify(b), BoxClass::Inside);
+    if (leaves[i].inside) {
+      EXPECT_EQ(domain.classify(b), BoxClass::Inside);
+    }
   }
   // 2:1 balance, brute force over all pairs of leaves that touch (face, edge or corner).
   for (std::size_t i = 0; i < boxes.size(); ++i)
@@ -278,7 +282,9 @@ void checkOctree(std::uint64_t sceneSeed, double cap, int L) {
       bool touch = true;
       for (int k = 0; k < D; ++k)
         touch = touch && boxes[i].lo[k] <= boxes[j].hi[k] + 1e-12 && boxes[j].lo[k] <= boxes[i].hi[k] + 1e-12;
-      if (touch) ASSERT_LE(std::abs(int(leaves[i].level) - int(leaves[j].level)), 1) << "leaves " << i << ", " << j;
+      if (touch) {
+        ASSERT_LE(std::abs(int(leaves[i].level) - int(leaves[j].level)), 1) << "leaves " << i << ", " << j;
+      }
     }
   // findLeaf agrees with the boxes.
   for (int k = 0; k < 200; ++k) {

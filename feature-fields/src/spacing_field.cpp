@@ -327,32 +327,50 @@ class ConstantNode final : public LeafNode<D> {
   double h_;
 };
 
-/// max(size, grading * g.dist(x)).
-template <int D, class G>
-class Feature final : public LeafNode<D> {
+/// max(size, grading * dist(x)) for a distance dist that Derived provides, with sound bounds
+/// lo <= dist <= hi over boxes from Derived::distBounds: the shared arithmetic of the distance
+/// features and the boundary term.
+template <int D, class Derived, class Base>
+class GradedDistance : public Base {
  public:
-  Feature(G g, double size, double grading) : g_(std::move(g)), size_(size), grading_(grading) {}
+  GradedDistance(double size, double grading) : size_(size), grading_(grading) {}
 
   double value(const Vec<D>& x) const override {
-    const double v = grading_ * g_.dist(x);
+    const double v = grading_ * self().dist(x);
     return std::max(v, size_);
   }
   Interval bounds(const AABB<D>& box) const override {
     double lo, hi;
-    distBounds(box, lo, hi);
+    self().distBounds(box, lo, hi);
     return {std::max(size_, grading_ * lo), std::max(size_, grading_ * hi)};
   }
-  /// grading (dist is 1-Lipschitz), or 0 where the feature is provably the constant size.
+  /// grading (dist is 1-Lipschitz), or 0 where the term is provably the constant size.
   double lipschitz(const AABB<D>& box) const override {
     double lo, hi;
-    distBounds(box, lo, hi);
+    self().distBounds(box, lo, hi);
     return grading_ * hi <= size_ ? 0.0 : grading_;
   }
+
+ protected:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+  double size_, grading_;
+};
+
+/// max(size, grading * g.dist(x)).
+template <int D, class G>
+class Feature final : public GradedDistance<D, Feature<D, G>, LeafNode<D>> {
+  using Base = GradedDistance<D, Feature<D, G>, LeafNode<D>>;
+  friend Base;
+
+ public:
+  Feature(G g, double size, double grading) : Base(size, grading), g_(std::move(g)) {}
+
   std::string describe() const override {
-    return g_.describe() + ", size " + num(size_) + ", grading " + num(grading_) + ")";
+    return g_.describe() + ", size " + num(this->size_) + ", grading " + num(this->grading_) + ")";
   }
 
  private:
+  double dist(const Vec<D>& x) const { return g_.dist(x); }
   void distBounds(const AABB<D>& box, double& lo, double& hi) const {
     g_.bounds(box, lo, hi);
     const double s = kSlack * (maxAbs(box) + g_.magnitude + hi);
@@ -361,7 +379,6 @@ class Feature final : public LeafNode<D> {
   }
 
   G g_;
-  double size_, grading_;
 };
 
 /// max(size, grading * min(distance(x), reach)). value() throws std::logic_error before
@@ -372,26 +389,15 @@ class Feature final : public LeafNode<D> {
 /// multilinear interpolant has each partial derivative bounded by 1; in the worst case its
 /// gradient norm can reach sqrt(D), which is why BoundaryDistance::lowerBound uses sqrt(D).)
 template <int D>
-class BoundaryNode final : public SpacingField<D> {
- public:
-  BoundaryNode(double size, double grading) : size_(size), grading_(grading) {}
+class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingField<D>> {
+  using Base = GradedDistance<D, BoundaryNode<D>, SpacingField<D>>;
+  friend Base;
+  using Base::grading_;
+  using Base::size_;
 
-  double value(const Vec<D>& x) const override {
-    if (!distance_) unbound();
-    const double d = std::min(distance_->distance(x), reach_);
-    const double v = grading_ * d;
-    return std::max(v, size_);
-  }
-  Interval bounds(const AABB<D>& box) const override {
-    double lo, hi;
-    distBounds(box, lo, hi);
-    return {std::max(size_, grading_ * lo), std::max(size_, grading_ * hi)};
-  }
-  double lipschitz(const AABB<D>& box) const override {
-    double lo, hi;
-    distBounds(box, lo, hi);
-    return grading_ * hi <= size_ ? 0.0 : grading_;
-  }
+ public:
+  BoundaryNode(double size, double grading) : Base(size, grading) {}
+
   /// Values above cap do not matter: a distance d decides value() only if grading * d <= cap.
   double boundaryReach(const AABB<D>&, double cap) const override {
     if (grading_ == 0) return 0;  // constant size: the distance never decides the value
@@ -413,6 +419,10 @@ class BoundaryNode final : public SpacingField<D> {
   [[noreturn]] static void unbound() {
     throw std::logic_error("boundary feature evaluated before bindBoundary");
   }
+  double dist(const Vec<D>& x) const {
+    if (!distance_) unbound();
+    return std::min(distance_->distance(x), reach_);
+  }
   /// Before bindBoundary nothing is known about the distance: [0, infinity).
   void distBounds(const AABB<D>& box, double& lo, double& hi) const {
     if (!distance_) {
@@ -427,7 +437,6 @@ class BoundaryNode final : public SpacingField<D> {
     hi = std::min(reach_, hi + kSlack * (hi + maxAbs(box)));
   }
 
-  double size_, grading_;
   std::shared_ptr<const BoundaryDistance<D>> distance_;
   double reach_ = kInf;
 };
