@@ -11,6 +11,7 @@
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/random.h"
+#include "format_count.h"
 #include "seed_index.h"
 
 namespace wellspaced {
@@ -34,12 +35,6 @@ struct Tile {
   std::vector<Vec<D>> seeds;
   std::vector<double> spacing;
 };
-
-std::string formatCount(double n) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2g", n);
-  return buf;
-}
 
 /// A lower bound of the size of any maximal g-spaced set (a (2 + alpha)-sample with
 /// alpha <= sqrt(2) - 1): every ball of radius (2 + sqrt(2) - 1) g holds a point, so a box of

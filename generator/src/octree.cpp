@@ -8,19 +8,10 @@
 #include <string>
 #include <unordered_set>
 
+#include "format_count.h"
 #include "wellspaced/errors.h"
 
 namespace wellspaced {
-
-namespace {
-
-std::string formatCount(double n) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", n);
-  return buf;
-}
-
-}  // namespace
 
 template <int D>
 AABB<D> BalancedOctree<D>::nodeBox(int level, const ICoord<D>& c) const {
