@@ -1,8 +1,9 @@
 # feature-fields: the constructive feature geometry (spacing formulas) and Lipschitz bounds, the
-# Plummer model, and spacing from data (hessian, samples). OpenVDB headers are confined to
-# vdb_grid.cpp, muparser to hessian_field.cpp.
+# Plummer model, spacing from data (hessian, samples) and the domain's feature size
+# (feature_size). OpenVDB headers are confined to vdb_grid.cpp, muparser to hessian_field.cpp.
 add_library(wellspaced_fields
   src/spacing_field.cpp
+  src/feature_size.cpp
   src/lipschitz.cpp
   src/plummer.cpp
   src/cone_envelope.cpp

@@ -16,7 +16,8 @@ add_library(wellspaced_plugin
   src/certificate.cpp
   src/svg_chart.cpp
   src/samples_reader.cpp
-  src/spacing_slice.cpp)
+  src/spacing_slice.cpp
+  src/boundary_pass.cpp)
 target_include_directories(wellspaced_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wellspaced_plugin
   PUBLIC wellspaced_generator wellspaced_fields wellspaced_csg

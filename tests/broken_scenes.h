@@ -23,7 +23,8 @@ inline std::vector<BrokenScene> brokenScenes() {
       {"unknown top-level key", "{" + kBox + "," + kSpacing + R"(, "grdi": {}})",
        "bad.json: /grdi: unknown key (expected one of: format, dimension, domain, spacing, generator, grid)"},
       {"unknown generator key", "{" + kBox + "," + kSpacing + R"(, "generator": {"sed": 3}})",
-       "bad.json: /generator/sed: unknown key (expected one of: seed, beta, lipschitz, oversampling)"},
+       "bad.json: /generator/sed: unknown key (expected one of: seed, beta, lipschitz, oversampling, conform, "
+       "boundary_ratio)"},
       {"radius of the wrong type",
        R"({"domain": {"sphere": {"center": [0,0,0], "radius": "0.3"}}, )" + kSpacing + "}",
        "bad.json: /domain/sphere/radius: expected a number, got the string \"0.3\""},
@@ -65,7 +66,7 @@ inline std::vector<BrokenScene> brokenScenes() {
        "got an object with 2 keys"},
       {"unknown spacing node", "{" + kBox + R"(, "spacing": {"gaussian": 0.1}})",
        "bad.json: /spacing/gaussian: unknown key (expected one of: constant, point, segment, sphere, box, triangle, "
-       "tetrahedron, boundary, plummer, min, scale, hessian, samples)"},
+       "tetrahedron, boundary, plummer, min, scale, hessian, samples, feature_size)"},
       {"wrong format", R"({"format": "wellspaced-scene/2", )" + kBox + "," + kSpacing + "}",
        "bad.json: /format: expected \"wellspaced-scene/1\", got the string \"wellspaced-scene/2\""},
       {"dimension 4", R"({"dimension": 4, )" + kBox + "," + kSpacing + "}", "bad.json: /dimension: expected 2 or 3, got 4"},

@@ -107,6 +107,7 @@ class CertificateTest : public ::testing::Test {
     ASSERT_GT(seeds_.size(), 300u);
     ASSERT_LT(seeds_.size(), 3000u);
     options_.probes = 4000;
+    options_.coverage = CoverageRegion::Interior;
   }
   Certificate certifyAndCompare(const std::vector<Point3>& pts) {
     const Certificate c = certify(scene_, prepared_, pts, options_);

@@ -102,7 +102,7 @@ TEST_F(MeshCli, CheckPassesGeneratedSeedsAndSaysWhereCoverageWasMeasured) {
   EXPECT_EQ(o.err, "");
   for (const char* line :
        {"  spacing      ok    ratio ", "  coverage     ok    delta ",
-        "probes in the interior only (>= 2.5 g(x) from the boundary)", "Theorem 4 (maximal sets): 1 / (1 - alpha_g) = ",
+        "probes everywhere in the domain", "Theorem 4 (maximal sets): 1 / (1 - alpha_g) = ",
         "Lemma 7 (delta-samples): delta / (1 - alpha_g delta) = ", "  radius-edge  ok    median ",
         "  dihedral           smallest ", "slivers (< 5 deg)", "\nverdict: PASS\n"})
     EXPECT_NE(o.out.find(line), std::string::npos) << line << "\n" << o.out;

@@ -1,6 +1,7 @@
 // Tests of feature-fields: values against independent brute-force references, soundness of box
-// bounds and local Lipschitz constants, boundLipschitz, Plummer derivative, boundaryReach and
-// describe(). Random inputs come from std::mt19937_64 with explicit seeds.
+// bounds and local Lipschitz constants, boundLipschitz, Plummer derivative, boundaryReach, the
+// feature_size node on estimates of real domains, and describe(). Random inputs come from
+// std::mt19937_64 with explicit seeds.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -13,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "csg_builders.h"
+#include "wellspaced/csg/voxelize.h"
 #include "wellspaced/fields/spacing_field.h"
 
 namespace wellspaced {
@@ -732,6 +735,159 @@ TEST(Boundary, Reach) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The feature_size node, on estimates of the local feature size of real domains.
+
+std::shared_ptr<const FeatureSizeLattice> featureSizeOf(const CsgNode<3>& root, double voxel, double reach) {
+  FeatureSizeOptions o;
+  o.voxelSize = voxel;
+  o.reach = reach;
+  return estimateFeatureSize(CsgDomain<3>(root), o);
+}
+
+CsgNode<3> slabBox(double t) { return test::makeBox<3>(v3(0, 0, 0), v3(1, 1, t)); }
+
+/// The block with a spherical hole of examples/block-with-hole.json.
+CsgNode<3> blockWithHole() {
+  return test::makeOp<3>(CsgOp::Difference, {test::makeBox<3>(v3(0, 0, 0), v3(1, 1, 0.4)),
+                                             test::makeSphere<3>(v3(0.5, 0.5, 0.4), 0.25)});
+}
+
+FieldPtr<3> boundFeatureSize(double size, double fraction, double grading,
+                             const std::shared_ptr<const FeatureSizeLattice>& lfs) {
+  FieldPtr<3> f = makeFeatureSizeField(size, fraction, grading);
+  f->bindFeatureSize(lfs);
+  return f;
+}
+
+TEST(FeatureSizeNode, SlabValueIsTheFractionOfHalfTheThickness) {
+  // Away from the side faces (whose convex creases bring lfs down) the slab's lfs is t/2, and a
+  // grading of at least 0.2 lets the envelope rise from the sides to fraction * t/2 within 0.15.
+  const double t = 0.05, voxel = t / 10;
+  const auto lfs = featureSizeOf(slabBox(t), voxel, 0.2);
+  std::mt19937_64 rng(41);
+  for (const auto& [fraction, grading] : std::vector<std::pair<double, double>>{{0.5, 1}, {0.5, 0.2}, {1, 2}}) {
+    const auto f = boundFeatureSize(0.001, fraction, grading, lfs);
+    double worst = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const Vec<3> x = randIn(rng, AABB<3>{v3(0.15, 0.15, 0), v3(0.85, 0.85, t)});
+      worst = std::max(worst, std::abs(f->value(x) - fraction * t / 2));
+    }
+    EXPECT_LT(worst, fraction * 0.5 * voxel) << fraction << " " << grading;
+  }
+  // Where fraction * t/2 is below the size, the size.
+  EXPECT_DOUBLE_EQ(boundFeatureSize(0.02, 0.5, 1, lfs)->value(v3(0.5, 0.5, t / 2)), 0.02);
+}
+
+TEST(FeatureSizeNode, BoundsAndLipschitzAreSound) {
+  // Random boxes from tiny to larger than the lattice, partly outside it and the domain.
+  const auto lfs = featureSizeOf(blockWithHole(), 0.04, 0.3);
+  std::vector<std::pair<std::string, FieldPtr<3>>> fields;
+  fields.emplace_back("graded", boundFeatureSize(0.005, 0.5, 0.2, lfs));
+  fields.emplace_back("steep", boundFeatureSize(0.02, 1, 3, lfs));
+  fields.emplace_back("gentle", boundFeatureSize(0.001, 0.3, 0.05, lfs));
+  {
+    std::vector<FieldPtr<3>> ch;
+    ch.push_back(makeConstantField<3>(0.03));
+    ch.push_back(makeFeatureSizeField(0.002, 0.5, 0.3));
+    auto m = makeMinField<3>(std::move(ch));
+    m->bindFeatureSize(lfs);
+    fields.emplace_back("min", std::move(m));
+  }
+  std::mt19937_64 rng(42);
+  for (const auto& [name, f] : fields) {
+    int badBounds = 0, badSlopes = 0;
+    for (int k = 0; k < 600; ++k) {
+      AABB<3> box = randBox<3>(rng);
+      box.lo = 0.6 * box.lo + v3(0.1, 0.1, -0.2);
+      box.hi = 0.6 * box.hi + v3(0.1, 0.1, -0.2);
+      const Interval iv = f->bounds(box);
+      const double L = f->lipschitz(box);
+      ASSERT_TRUE(std::isfinite(iv.hi) && std::isfinite(L)) << name;
+      for (int i = 0; i < 40; ++i) {
+        const Vec<3> x = i < 8 ? corner(box, i) : randIn(rng, box), y = randIn(rng, box);
+        const double fx = f->value(x), fy = f->value(y);
+        if (!(iv.lo <= fx && fx <= iv.hi)) ++badBounds;
+        if (std::abs(fx - fy) > L * distance(x, y) + 1e-12) ++badSlopes;
+      }
+    }
+    EXPECT_EQ(badBounds, 0) << name;
+    EXPECT_EQ(badSlopes, 0) << name;
+  }
+}
+
+TEST(FeatureSizeNode, BoundsHoldBeyondTheLattice) {
+  // A wide band (reach 1) over a thin slab: the lattice ends 3 voxels beyond the domain's box with
+  // values near fraction * t/2, far below the background min(fraction, grading) * reach = 0.5
+  // that every point beyond it reads. Boxes across that edge and beyond it must see both.
+  const auto f = boundFeatureSize(0.001, 0.5, 1, featureSizeOf(slabBox(0.05), 0.01, 1.0));
+  const Vec<3> far = v3(5.5, 5.5, 5.5);
+  EXPECT_FLOAT_EQ(f->value(far), 0.5);
+  for (const AABB<3>& box : {AABB<3>{v3(5, 5, 5), v3(6, 6, 6)}, AABB<3>{v3(0.2, 0.2, 0), v3(0.8, 0.8, 0.5)},
+                             AABB<3>{v3(-2, -2, -2), v3(3, 3, 3)}, AABB<3>{v3(0.5, 0.5, 0.06), v3(0.51, 0.51, 0.2)},
+                             AABB<3>{v3(-1e12, -1e12, -1e12), v3(1e12, 1e12, 1e12)}}) {  // beyond int coordinates
+    const Interval iv = f->bounds(box);
+    for (const Vec<3>& x : {box.lo, box.hi, box.center()}) {
+      EXPECT_LE(iv.lo, f->value(x));
+      EXPECT_GE(iv.hi, f->value(x));
+    }
+  }
+}
+
+TEST(FeatureSizeNode, LipschitzOverTheDomainIsAtMostRootThreeGrading) {
+  // Neighbouring lattice values of the envelope differ by at most grading * h, so the
+  // interpolant is at most sqrt(3) grading steep, however steep the estimate (up to 2 at sheets'
+  // ends and creases).
+  const auto lfs = featureSizeOf(blockWithHole(), 0.02, 0.5);
+  const AABB<3> region{v3(0, 0, 0), v3(1, 1, 0.4)};
+  for (double grading : {0.05, 0.2, 0.3}) {
+    const LipschitzBound b = boundLipschitz(*boundFeatureSize(0.001, 0.5, grading, lfs), region);
+    std::printf("feature_size grading %g: alpha over the block with a hole %.4f\n", grading, b.alpha);
+    EXPECT_LE(b.alpha, std::sqrt(3.0) * grading * (1 + 1e-6));
+    EXPECT_GE(b.alpha, grading);
+  }
+}
+
+TEST(FeatureSizeNode, ReachBindingAndForwarding) {
+  const AABB<3> box{v3(0, 0, 0), v3(1, 1, 1)};
+  auto withCap = [](double cap, double size, double fraction, double grading) {
+    std::vector<FieldPtr<3>> ch;
+    ch.push_back(makeConstantField<3>(cap));
+    ch.push_back(makeFeatureSizeField(size, fraction, grading));
+    return makeMinField<3>(std::move(ch));
+  };
+  EXPECT_EQ(makeFeatureSizeField(0.01, 0.5, 0.2)->boundaryReach(box, kInf), kInf);
+  EXPECT_DOUBLE_EQ(withCap(0.05, 0.01, 0.5, 0.2)->boundaryReach(box, kInf), 0.25);  // cap / grading
+  EXPECT_DOUBLE_EQ(withCap(0.05, 0.01, 0.5, 1)->boundaryReach(box, kInf), 0.1);     // cap / fraction
+  EXPECT_DOUBLE_EQ(makeScaleField<3>(2, withCap(0.05, 0.01, 0.5, 1))->boundaryReach(box, 0.04), 0.04);
+  EXPECT_EQ(withCap(0.005, 0.01, 0.5, 1)->boundaryReach(box, kInf), 0);  // the size is above the cap
+  EXPECT_EQ(withCap(0.05, 0.01, 0.5, 0)->boundaryReach(box, kInf), 0);   // grading 0: the size
+
+  auto f = makeScaleField<3>(3, withCap(0.05, 0.01, 0.5, 0.2));
+  EXPECT_TRUE(f->usesFeatureSize());
+  EXPECT_FALSE(f->usesBoundary());
+  EXPECT_FALSE(makeBoundaryFeature<3>(0.01, 1)->usesFeatureSize());
+  EXPECT_DOUBLE_EQ(f->featureSizeFloor(), 0.02);  // size / fraction, whatever the scale
+  EXPECT_EQ(makeConstantField<3>(1)->featureSizeFloor(), kInf);
+  EXPECT_THROW(f->value(v3(0.5, 0.5, 0.5)), std::logic_error);
+  const auto unbound = makeFeatureSizeField(0.01, 0.5, 0.2);
+  EXPECT_EQ(unbound->bounds(box).lo, 0.01);
+  EXPECT_EQ(unbound->bounds(box).hi, kInf);
+  EXPECT_EQ(unbound->lipschitz(box), kInf);
+
+  const auto lfs = featureSizeOf(slabBox(0.05), 0.01, 0.1);
+  f->bindFeatureSize(lfs);
+  EXPECT_NEAR(f->value(v3(0.5, 0.5, 0.025)), 3 * 0.0125, 3 * 0.005);
+  // Beyond the band (reach 0.1) the envelope is min(fraction, grading) * reach, continuously.
+  EXPECT_FLOAT_EQ(boundFeatureSize(0.001, 0.5, 0.2, lfs)->value(v3(10, -3, 7)), 0.2 * 0.1);
+  EXPECT_FLOAT_EQ(boundFeatureSize(0.001, 0.5, 1, lfs)->value(v3(10, -3, 7)), 0.5 * 0.1);
+  // Grading 0: the envelope is the smallest estimate, clamped to 0: the size everywhere.
+  const auto flat = boundFeatureSize(0.01, 0.5, 0, lfs);
+  EXPECT_EQ(flat->value(v3(0.5, 0.5, 0.025)), 0.01);
+  EXPECT_EQ(flat->lipschitz(AABB<3>{v3(0, 0, 0), v3(1, 1, 0.05)}), 0);
+  EXPECT_EQ(makeFeatureSizeField(0.002, 0.5, 0.25)->describe(), "feature_size(size 0.002, fraction 0.5, grading 0.25)");
+}
+
+// ---------------------------------------------------------------------------------------------
 // describe() and validation.
 
 TEST(Describe, ExactText) {
@@ -772,6 +928,12 @@ TEST(Validation, FactoriesReject) {
   EXPECT_THROW(makeBoxFeature<3>(AABB<3>{v3(1, 0, 0), v3(0, 1, 1)}, 0.1, 1),
                std::invalid_argument);
   EXPECT_NO_THROW(makePointFeature<3>(v3(0, 0, 0), 0.1, 0));
+  EXPECT_THROW(makeFeatureSizeField(0, 0.5, 1), std::invalid_argument);
+  EXPECT_THROW(makeFeatureSizeField(0.01, 0, 1), std::invalid_argument);
+  EXPECT_THROW(makeFeatureSizeField(0.01, 1.5, 1), std::invalid_argument);
+  EXPECT_THROW(makeFeatureSizeField(0.01, 0.5, -1), std::invalid_argument);
+  EXPECT_THROW(makeFeatureSizeField(0.01, 0.5, kInf), std::invalid_argument);
+  EXPECT_NO_THROW(makeFeatureSizeField(0.01, 1, 0));
   EXPECT_THROW(boundLipschitz(*makeConstantField<3>(1), AABB<3>{}), std::invalid_argument);
 }
 

@@ -2,13 +2,17 @@
 // (2 + alpha_g)-sample), checked independently of the generator's own conflict search.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <map>
 #include <random>
+#include <set>
 
 #include "checks.h"
 #include "csg_builders.h"
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/sample_sharp_features.h"
+#include "../generator/src/seed_index.h"
 
 namespace wellspaced {
 namespace {
@@ -324,6 +328,296 @@ TEST(Octree, RefusesBeyondTheLeafLimit) {
   OctreeOptions o;
   o.maxLeaves = 1000;
   EXPECT_THROW(BalancedOctree<3>(cube, [](const AABB<3>&) { return 0.01; }, o), LimitError);
+}
+
+/// The tree of octree.h by its definition, node by node and without shortcuts: every node's
+/// class and lower bound evaluated, the 2:1 balance iterated to its fixed point by brute force.
+template <int D>
+class ReferenceOctree {
+ public:
+  ReferenceOctree(const CsgDomain<D>& domain, const std::function<double(const AABB<D>&)>& lowerBound, int L)
+      : domain_(domain), rootLo_(domain.bounds().lo), rootSide_(domain.bounds().maxExtent()) {
+    split(0, 0, lowerBound, L);
+    balance();
+    if (splits_.empty() && classOf(0, 0) != BoxClass::Outside)
+      leaves.push_back({0, 0, classOf(0, 0) == BoxClass::Inside});
+    for (const auto& [level, code] : splits_)
+      for (int c = 0; c < (1 << D); ++c) {
+        const std::uint64_t child = code << D | std::uint64_t(c);
+        const BoxClass cls = classOf(level + 1, child);
+        if (cls != BoxClass::Outside && !splits_.count({level + 1, child}))
+          leaves.push_back(
+              {child << (D * (kMaxTreeLevel - level - 1)), std::uint64_t(level + 1), cls == BoxClass::Inside});
+      }
+    std::sort(leaves.begin(), leaves.end(), [](const OctreeLeaf& a, const OctreeLeaf& b) { return a.code < b.code; });
+  }
+
+  std::vector<OctreeLeaf> leaves;  ///< Morton order
+  std::size_t balanceNodes = 0;    ///< split by the balance only
+
+ private:
+  AABB<D> box(int level, std::uint64_t code) const {
+    const double s = rootSide_ / double(std::uint64_t{1} << level);
+    const ICoord<D> c = mortonDecode<D>(code);
+    AABB<D> b;
+    for (int i = 0; i < D; ++i) {
+      b.lo[i] = rootLo_[i] + s * c[i];
+      b.hi[i] = b.lo[i] + s;
+    }
+    return b;
+  }
+  /// The classification, inherited below an Inside or Outside ancestor.
+  BoxClass classOf(int level, std::uint64_t code) {
+    auto it = classes_.find({level, code});
+    if (it != classes_.end()) return it->second;
+    BoxClass cls = level == 0 ? domain_.classify(box(0, 0)) : classOf(level - 1, code >> D);
+    if (level > 0 && cls == BoxClass::Boundary) cls = domain_.classify(box(level, code));
+    return classes_[{level, code}] = cls;
+  }
+  void split(int level, std::uint64_t code, const std::function<double(const AABB<D>&)>& lowerBound, int L) {
+    if (classOf(level, code) == BoxClass::Outside || level == kMaxTreeLevel) return;
+    const double s = rootSide_ / double(std::uint64_t{1} << level);
+    if (!(lowerBound(box(level, code)) < std::sqrt(double(D)) / L * s)) return;
+    splits_.insert({level, code});
+    for (int c = 0; c < (1 << D); ++c) split(level + 1, code << D | std::uint64_t(c), lowerBound, L);
+  }
+  void balance() {
+    for (bool changed = true; changed;) {
+      changed = false;
+      const std::vector<std::pair<int, std::uint64_t>> current(splits_.begin(), splits_.end());
+      for (const auto& [level, code] : current) {
+        if (level == 0) continue;
+        for (int a = 0; a < (1 << D); ++a) {
+          const std::uint64_t child = code << D | std::uint64_t(a);
+          if (classOf(level + 1, child) == BoxClass::Outside) continue;
+          const ICoord<D> cc = mortonDecode<D>(child);
+          for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
+            ICoord<D> n;
+            bool valid = true;
+            for (int i = 0, o = offset; i < D; ++i, o /= 3) {
+              const long v = long(cc[i]) + o % 3 - 1;
+              valid = valid && v >= 0 && v < (long(1) << (level + 1));
+              n[i] = std::uint32_t(v);
+            }
+            if (!valid) continue;
+            const std::uint64_t p = mortonEncode<D>(n) >> (2 * D);
+            if (classOf(level - 1, p) == BoxClass::Outside || splits_.count({level - 1, p})) continue;
+            for (int l = level - 1; l >= 0 && splits_.insert({l, p >> (D * (level - 1 - l))}).second; --l)
+              ++balanceNodes;
+            changed = true;
+          }
+        }
+      }
+    }
+  }
+
+  const CsgDomain<D>& domain_;
+  Vec<D> rootLo_;
+  double rootSide_;
+  std::map<std::pair<int, std::uint64_t>, BoxClass> classes_;
+  std::set<std::pair<int, std::uint64_t>> splits_;
+};
+
+testing::AssertionResult sameLeaves(const std::vector<OctreeLeaf>& got, const std::vector<OctreeLeaf>& want) {
+  for (std::size_t i = 0; i < std::min(got.size(), want.size()); ++i)
+    if (got[i].code != want[i].code || got[i].level != want[i].level || got[i].inside != want[i].inside)
+      return testing::AssertionFailure() << "leaf " << i << ": code " << got[i].code << " level " << int(got[i].level)
+                                         << " inside " << got[i].inside << ", expected code " << want[i].code
+                                         << " level " << int(want[i].level) << " inside " << want[i].inside;
+  if (got.size() != want.size())
+    return testing::AssertionFailure() << got.size() << " leaves, expected " << want.size();
+  return testing::AssertionSuccess();
+}
+
+/// Leaves that share a face, edge or corner differ by at most one level (all pairs).
+template <int D>
+testing::AssertionResult balancedByBruteForce(const BalancedOctree<D>& tree) {
+  const auto& leaves = tree.leaves();
+  std::vector<AABB<D>> boxes;
+  for (const auto& leaf : leaves) boxes.push_back(tree.leafBox(leaf));
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      bool touch = true;
+      for (int k = 0; k < D; ++k)
+        touch = touch && boxes[i].lo[k] <= boxes[j].hi[k] + 1e-12 && boxes[j].lo[k] <= boxes[i].hi[k] + 1e-12;
+      if (touch && std::abs(int(leaves[i].level) - int(leaves[j].level)) > 1)
+        return testing::AssertionFailure() << "leaves " << i << " (level " << int(leaves[i].level) << ") and " << j
+                                           << " (level " << int(leaves[j].level) << ") touch";
+    }
+  return testing::AssertionSuccess();
+}
+
+/// A box with a spherical hole and a steep grading (2.5) around a point on the hole's surface:
+/// the balance has work to do where some children are Outside.
+template <int D>
+struct SteepScene {
+  std::unique_ptr<CsgDomain<D>> domain;
+  FieldPtr<D> field;
+};
+template <int D>
+SteepScene<D> steepScene(std::mt19937_64& rng, double cap) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const Vec<D> c = uniformIn(AABB<D>{Vec<D>::filled(0.3), Vec<D>::filled(0.7)}, rng);
+  const double r = 0.2 + 0.15 * u(rng);
+  Vec<D> direction;
+  for (int i = 0; i < D; ++i) direction[i] = u(rng) - 0.5;
+  SteepScene<D> scene;
+  const AABB<D> box{Vec<D>::filled(0.05), Vec<D>::filled(0.95)};
+  scene.domain = std::make_unique<CsgDomain<D>>(makeOp<D>(CsgOp::Difference, {boxNode(box), makeSphere<D>(c, r)}));
+  std::vector<FieldPtr<D>> terms;
+  terms.push_back(makeConstantField<D>(cap));
+  terms.push_back(makePointFeature<D>(c + (r / norm(direction)) * direction, cap / 40, 2.5));
+  scene.field = makeMinField<D>(std::move(terms));
+  return scene;
+}
+
+/// The fast tree (both constructors, 1 and 2 threads) against the reference on random scenes;
+/// the blocks of a few levels together hold exactly the whole tree's leaves.
+template <int D>
+void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep, std::size_t& balanceNodes) {
+  std::mt19937_64 rng(sceneSeed);
+  SteepScene<D> scene;
+  if (steep) {
+    scene = steepScene<D>(rng, cap);
+  } else {
+    scene.domain = std::make_unique<CsgDomain<D>>(randomDomain<D>(rng));
+    scene.field = randomSpacing<D>(rng, cap);
+  }
+  const CsgDomain<D>& domain = *scene.domain;
+  const FieldPtr<D>& field = scene.field;
+  const auto lowerBound = [&](const AABB<D>& b) { return field->bounds(b).lo; };
+  const ReferenceOctree<D> reference(domain, lowerBound, L);
+  ASSERT_GT(reference.leaves.size(), 20u);
+  balanceNodes += reference.balanceNodes;
+  OctreeOptions o;
+  o.oversampling = L;
+  o.threads = 2;
+  const BalancedOctree<D> fast(domain, *field, 1.0, o);
+  EXPECT_TRUE(sameLeaves(fast.leaves(), reference.leaves)) << "field bounds, 2 threads";
+  EXPECT_EQ(fast.stats().balanceNodes, reference.balanceNodes);
+  EXPECT_TRUE(balancedByBruteForce(fast));
+  o.threads = 1;
+  EXPECT_TRUE(sameLeaves(BalancedOctree<D>(domain, *field, 1.0, o).leaves(), reference.leaves)) << "1 thread";
+  EXPECT_TRUE(sameLeaves(BalancedOctree<D>(domain, lowerBound, o).leaves(), reference.leaves)) << "lower bound only";
+  for (const OctreeLeaf& leaf : fast.leaves()) ASSERT_GE(int(leaf.level), fast.coarsestLeafLevel());
+
+  for (int level = 1; level <= std::min(fast.coarsestLeafLevel(), D == 3 ? 2 : 3); ++level) {
+    std::vector<OctreeLeaf> joined;
+    o.blockLevel = level;
+    for (std::uint64_t code = 0; code < (std::uint64_t{1} << (D * level)); ++code) {
+      o.blockCode = code;
+      const BalancedOctree<D> block(domain, *field, 1.0, o);
+      for (const OctreeLeaf& leaf : block.leaves()) ASSERT_EQ(leaf.code >> (D * (kMaxTreeLevel - level)), code);
+      joined.insert(joined.end(), block.leaves().begin(), block.leaves().end());
+    }
+    EXPECT_TRUE(sameLeaves(joined, reference.leaves)) << "the blocks of level " << level;
+  }
+}
+
+TEST(Octree, EqualsTheReferenceOnRandomScenes3D) {
+  std::size_t balanceNodes = 0;
+  for (std::uint64_t s = 1; s <= 16; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    compareWithReference<3>(500 + s, 0.15, s % 5 == 0 ? 3 : 2, s % 3 != 0, balanceNodes);
+  }
+  EXPECT_GT(balanceNodes, 0u) << "no scene needed the balance";
+}
+
+TEST(Octree, EqualsTheReferenceOnRandomScenes2D) {
+  std::size_t balanceNodes = 0;
+  for (std::uint64_t s = 1; s <= 16; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    compareWithReference<2>(600 + s, 0.03, s % 5 == 0 ? 3 : 2, s % 3 != 0, balanceNodes);
+  }
+  EXPECT_GT(balanceNodes, 0u) << "no scene needed the balance";
+}
+
+TEST(Octree, ConstantSpacingIsOneUniformBlock) {
+  // The root's bounds decide every level: one evaluation, no balance; a sphere's leaves match
+  // the reference (its Outside ones dropped).
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const auto field = makeConstantField<3>(0.05);
+  const BalancedOctree<3> tree(cube, *field, 1.0, OctreeOptions{});
+  EXPECT_EQ(tree.leaves().size(), 32768u);
+  EXPECT_EQ(tree.stats().boundEvaluations, 1u);
+  EXPECT_EQ(tree.stats().forcedSplits + 1, tree.stats().internalNodes);
+  EXPECT_EQ(tree.coarsestLeafLevel(), 5);
+  const CsgDomain<3> ball(makeSphere<3>(Vec<3>::filled(0.5), 0.45));
+  const BalancedOctree<3> round(ball, *field, 1.0, OctreeOptions{});
+  EXPECT_EQ(round.stats().boundEvaluations, 1u);
+  EXPECT_TRUE(sameLeaves(round.leaves(), ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2).leaves));
+}
+
+TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const auto field = makeConstantField<3>(0.1);
+  OctreeOptions o;
+  o.blockLevel = 5;  // the leaves are at level 4
+  EXPECT_THROW(BalancedOctree<3>(cube, *field, 1.0, o), std::invalid_argument);
+  o.blockLevel = 2;
+  o.blockCode = 64;  // level 2 has codes 0 ... 63
+  EXPECT_THROW(BalancedOctree<3>(cube, *field, 1.0, o), std::invalid_argument);
+}
+
+// The filter's seed grid answers what a scan of all seeds answers, with the same arithmetic:
+// seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
+// cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of
+// the conflict distance.
+TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto scan = [](const std::vector<SpacedPoint<3>>& seeds, const Vec<3>& p, double g) {
+    for (const SpacedPoint<3>& s : seeds) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (s.x[a] - p[a]) * (s.x[a] - p[a]);
+      const double m = std::min(g, s.g);
+      if (d2 < m * m) return true;
+    }
+    return false;
+  };
+  TileSeedGrid<3> grid;  // reused across rounds, as a filter worker reuses it across tiles
+  int agreedConflicts = 0, agreedFree = 0;
+  for (int round = 0; round < 12; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    const double gTop = 0.02 + 0.08 * u(rng);
+    const double spread = round % 3 == 0 ? 1.0 : 0.1 + u(rng);  // g from gTop down to gTop 0.01^spread
+    grid.reset(gTop);
+    std::vector<SpacedPoint<3>> seeds;
+    const Vec<3> crowd{{u(rng), u(rng), u(rng)}};
+    for (int i = 0; i < 600; ++i) {
+      Vec<3> x{{u(rng), u(rng), u(rng)}};
+      if (i % 3 == 0)
+        for (int a = 0; a < 3; ++a) x[a] = crowd[a] + 0.01 * (u(rng) - 0.5);
+      const double g = i % 50 == 0 ? gTop * (1 + 2 * u(rng)) : gTop * std::pow(0.01, spread * u(rng));
+      seeds.push_back({x, g});
+      grid.announce(AABB<3>{x, x}, g, g, 1);
+    }
+    grid.layOut();
+    for (const SpacedPoint<3>& s : seeds) grid.insert(s.x, s.g);
+    for (int k = 0; k < 3000; ++k) {
+      const double g = gTop * std::pow(0.01, spread * u(rng));
+      Vec<3> p;
+      if (k % 4 == 0) {  // at the conflict distance of a seed, give or take rounding
+        const SpacedPoint<3>& s = seeds[rng() % seeds.size()];
+        const double d = std::min(g, s.g) * (1 + (double(rng() % 5) - 2) * 1e-16);
+        Vec<3> dir{{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5}};
+        p = s.x + (d / norm(dir)) * dir;
+      } else {
+        for (int a = 0; a < 3; ++a) p[a] = -0.3 + 1.6 * u(rng);  // also beyond every grid
+      }
+      const bool expected = scan(seeds, p, g);
+      ASSERT_EQ(grid.conflicts(p, g), expected) << "query " << k;
+      (expected ? agreedConflicts : agreedFree) += 1;
+    }
+  }
+  // Both answers were asked for many times.
+  EXPECT_GT(agreedConflicts, 5000);
+  EXPECT_GT(agreedFree, 5000);
+  // A seed must lie where its class was announced.
+  grid.reset(0.1);
+  grid.announce(AABB<3>{Vec<3>::filled(0), Vec<3>::filled(1)}, 0.1, 0.1, 1);
+  grid.layOut();
+  EXPECT_THROW(grid.insert(Vec<3>::filled(2), 0.1), std::logic_error);
 }
 
 }  // namespace

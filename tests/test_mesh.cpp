@@ -143,12 +143,13 @@ TEST(Delaunay, PlanarTrianglesAreCounterClockwiseWithEmptyCircumcircles) {
 // ---------------------------------------------------------------------------------------------
 // Restriction
 
-/// A box with a spherical hole breaking through its top face: primitives 0 (box), 1 (sphere).
+/// A box with a spherical hole breaking through its top face: primitives 0 (box), 1 (sphere);
+/// interior seeds only (the restriction tests measure the layer the rules leave along the boundary).
 Scene boxWithHole(double h) {
   return parseScene(R"({"domain": {"difference": [{"box": {"min": [0,0,0], "max": [1,1,0.6]}},
                                      {"sphere": {"center": [0.5,0.5,0.6], "radius": 0.3}}]},
                         "spacing": {"constant": )" +
-                        std::to_string(h) + "}}",
+                        std::to_string(h) + R"(}, "generator": {"conform": false}})",
                     "hole.json");
 }
 

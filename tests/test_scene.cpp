@@ -45,6 +45,8 @@ TEST(Scene, ValidSceneParsesWithDefaultsAndComments) {
   EXPECT_DOUBLE_EQ(s.generator.beta, 0.4);
   EXPECT_EQ(s.generator.lipschitz, LipschitzMode::Scale);
   EXPECT_EQ(s.generator.oversampling, 2);
+  EXPECT_TRUE(s.generator.conform);
+  EXPECT_EQ(s.generator.boundaryRatio, 1);
   EXPECT_FALSE(s.grid.voxelSize.has_value());
   ASSERT_TRUE(s.geometry3.domain);
   EXPECT_EQ(s.geometry3.domain->primitives().size(), 2u);
@@ -76,7 +78,7 @@ TEST(Scene, UnreadableFileIsNamed) {
 }
 
 TEST(Scene, ExamplesParse) {
-  for (const char* name : {"block-with-hole.json", "uniform-cube.json", "graded-bracket.json"}) {
+  for (const char* name : {"block-with-hole.json", "uniform-cube.json", "graded-bracket.json", "thin-slab.json"}) {
     SCOPED_TRACE(name);
     EXPECT_NO_THROW(loadScene(std::string(WELLSPACED_SOURCE_DIR) + "/examples/" + name));
   }
@@ -212,6 +214,63 @@ TEST(SceneDataNodes, BrokenScenesAreRefusedWithExactMessages) {
        "bad.json: /spacing/samples/file: s.txt: expected a samples file ending in .csv or .ply, got \".txt\""},
       {"samples negative grading", spacing(R"({"samples": {"file": "s.csv", "grading": -1}})"),
        "bad.json: /spacing/samples/grading: expected a number >= 0, got -1"},
+  };
+  expectRefused(cases);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The feature_size node and the boundary pass's generator keys.
+
+TEST(SceneFeatureSize, NodeAndGeneratorKeysParse) {
+  const Scene s = parseScene(R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,0.1]}},
+      "spacing": {"min": [{"constant": 0.5}, {"scale": {"by": 2, "field":
+                          {"feature_size": {"size": 0.004, "grading": 0.3}}}}]},
+      "generator": {"conform": false, "boundary_ratio": 2.5}})",
+                             "fs.json");
+  EXPECT_FALSE(s.generator.conform);
+  EXPECT_EQ(s.generator.boundaryRatio, 2.5);
+  const auto& f = *s.geometry3.spacing;
+  EXPECT_TRUE(f.usesFeatureSize());
+  EXPECT_FALSE(f.usesBoundary());
+  EXPECT_DOUBLE_EQ(f.featureSizeFloor(), 0.008);  // size / the default fraction 0.5
+  EXPECT_EQ(f.describe(), "min(constant 0.5, scale(by 2, feature_size(size 0.004, fraction 0.5, grading 0.3)))");
+  const Scene t = parseScene(R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,1]}},
+      "spacing": {"feature_size": {"size": 0.01, "fraction": 1}}, "generator": {"conform": true}})",
+                             "fs.json");
+  EXPECT_TRUE(t.generator.conform);
+  EXPECT_EQ(t.geometry3.spacing->describe(), "feature_size(size 0.01, fraction 1, grading 1)");
+}
+
+TEST(SceneFeatureSize, BrokenScenesAreRefusedWithExactMessages) {
+  const std::string box = R"("domain": {"box": {"min": [0,0,0], "max": [1,1,1]}})";
+  auto spacing = [&](const std::string& node) { return "{" + box + R"(, "spacing": )" + node + "}"; };
+  auto generator = [&](const std::string& g) { return "{" + box + R"(, "spacing": {"constant": 0.1}, "generator": )" + g + "}"; };
+  const std::vector<test::BrokenScene> cases = {
+      {"conform not a boolean", generator(R"({"conform": 3})"), "bad.json: /generator/conform: expected true or false, got 3"},
+      {"conform a string", generator(R"({"conform": "yes"})"),
+       "bad.json: /generator/conform: expected true or false, got the string \"yes\""},
+      {"boundary ratio below 1", generator(R"({"boundary_ratio": 0.5})"),
+       "bad.json: /generator/boundary_ratio: expected a number >= 1, got 0.5"},
+      {"boundary ratio not a number", generator(R"({"boundary_ratio": true})"),
+       "bad.json: /generator/boundary_ratio: expected a number, got true"},
+      {"feature_size without size", spacing(R"({"feature_size": {"fraction": 0.5}})"),
+       "bad.json: /spacing/feature_size/size: required key is missing"},
+      {"feature_size size zero", spacing(R"({"feature_size": {"size": 0}})"),
+       "bad.json: /spacing/feature_size/size: expected a positive number, got 0"},
+      {"feature_size fraction above 1", spacing(R"({"feature_size": {"size": 0.01, "fraction": 2}})"),
+       "bad.json: /spacing/feature_size/fraction: expected a number in (0, 1], got 2"},
+      {"feature_size fraction zero", spacing(R"({"feature_size": {"size": 0.01, "fraction": 0}})"),
+       "bad.json: /spacing/feature_size/fraction: expected a number in (0, 1], got 0"},
+      {"feature_size negative grading", spacing(R"({"feature_size": {"size": 0.01, "grading": -0.1}})"),
+       "bad.json: /spacing/feature_size/grading: expected a number >= 0, got -0.1"},
+      {"feature_size unknown key", spacing(R"({"feature_size": {"size": 0.01, "alpha": 0.3}})"),
+       "bad.json: /spacing/feature_size/alpha: unknown key (expected one of: size, fraction, grading)"},
+      {"feature_size not an object", spacing(R"({"feature_size": 0.01})"),
+       "bad.json: /spacing/feature_size: expected an object with keys size, fraction, grading, got 0.01"},
+      {"feature_size in 2D",
+       R"({"dimension": 2, "domain": {"box": {"min": [0,0], "max": [1,1]}},
+           "spacing": {"feature_size": {"size": 0.01}}})",
+       "bad.json: /spacing: feature_size is a 3D feature; this scene has dimension 2"},
   };
   expectRefused(cases);
 }

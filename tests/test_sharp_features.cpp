@@ -72,6 +72,20 @@ TEST(SharpFeatures, TwoOverlappingBallsMeetInOneCircle) {
   EXPECT_TRUE(findSharpFeatures(apart).creases.empty());
 }
 
+TEST(SharpFeatures, ATangentCreaseMakesOneCorner) {
+  // The graded bracket: the balls' circle touches the plate's top at (0.5, 0.5, 0.2), where the
+  // two ball-plate circles touch too; the tangent crossings are accurate to ~1e-8 only.
+  const CsgDomain<3> d(makeOp<3>(CsgOp::Union, {makeBox<3>(v(0, 0, 0), v(1, 1, 0.2)),
+                                                makeSphere<3>(v(0.3, 0.5, 0.35), 0.25),
+                                                makeSphere<3>(v(0.7, 0.5, 0.35), 0.25)}));
+  const SharpFeatures f = findSharpFeatures(d);
+  int near = 0;
+  for (const auto& c : f.corners) near += distance(c, v(0.5, 0.5, 0.2)) < 1e-6;
+  EXPECT_EQ(near, 1);
+  for (std::size_t i = 0; i < f.corners.size(); ++i)
+    for (std::size_t j = i + 1; j < f.corners.size(); ++j) EXPECT_GT(distance(f.corners[i], f.corners[j]), 1e-3);
+}
+
 TEST(SharpFeatures, LShapedUnionHasNoFeaturesInsideAndNoDuplicates) {
   const CsgDomain<3> d(makeOp<3>(CsgOp::Union, {makeBox<3>(v(0, 0, 0), v(2, 1, 1)), makeBox<3>(v(0, 0, 0), v(1, 2, 1))}));
   const SharpFeatures f = findSharpFeatures(d);

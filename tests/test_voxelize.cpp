@@ -1,10 +1,14 @@
-// Tests of the OpenVDB distance grid (voxelize.h) against analytic and brute-force distances.
+// Tests of the OpenVDB distance grid (voxelize.h) against analytic and brute-force distances, and
+// of the local feature size estimate against closed forms and a brute-force medial axis.
 #include <gtest/gtest.h>
 
 #include "csg_builders.h"
 
+#include <tbb/global_control.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <random>
 #include <stdexcept>
@@ -569,6 +573,286 @@ TEST(Voxelize, InvalidArguments) {
     double reach() const override { return 1; }
   } notAGrid;
   EXPECT_THROW(sampleSignedDistance(notAGrid, v3(0, 0, 0)), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The local feature size estimate (estimateFeatureSize) against closed forms and brute force.
+
+/// The lattice points of the estimate inside the domain (finite values), with their values.
+struct LatticeSample {
+  V3 x;
+  double lfs;
+};
+
+std::vector<LatticeSample> interiorSamples(const FeatureSizeLattice& l) {
+  std::vector<LatticeSample> out;
+  const int side = FeatureSizeLattice::kBlockSide;
+  for (int bz = 0; bz < l.blockCounts[2]; ++bz)
+    for (int by = 0; by < l.blockCounts[1]; ++by)
+      for (int bx = 0; bx < l.blockCounts[0]; ++bx)
+        for (int o = 0; o < FeatureSizeLattice::kBlockPoints; ++o) {
+          const std::array<int, 3> i{(l.firstBlock[0] + bx) * side + o % side,
+                                     (l.firstBlock[1] + by) * side + (o / side) % side,
+                                     (l.firstBlock[2] + bz) * side + o / (side * side)};
+          const float v = l.at(i);
+          if (std::isfinite(v)) out.push_back({l.voxelSize * v3(i[0], i[1], i[2]), v});
+        }
+  return out;
+}
+
+std::shared_ptr<const FeatureSizeLattice> estimate(const CsgNode<3>& root, double voxel, double reach,
+                                                   FeatureSizeStats* stats = nullptr) {
+  FeatureSizeOptions o;
+  o.voxelSize = voxel;
+  o.reach = reach;
+  return estimateFeatureSize(CsgDomain<3>(root), o, stats);
+}
+
+TEST(FeatureSize, SlabIsHalfItsThicknessAcrossIt) {
+  // A slab of thickness t: the medial axis is the mid-plane, lfs = t/2 everywhere (away from the
+  // side faces, whose convex creases bring it down). Once on the lattice planes, once between.
+  const double t = 0.05, voxel = t / 10;
+  for (double shift : {0.0, 0.37 * voxel}) {
+    SCOPED_TRACE(shift);
+    FeatureSizeStats st;
+    const auto l = estimate(box(v3(0, 0, shift), v3(1, 1, shift + t)), voxel, 0.1, &st);
+    double worst = 0;
+    int count = 0;
+    for (const auto& s : interiorSamples(*l)) {
+      if (std::min({s.x[0], 1 - s.x[0], s.x[1], 1 - s.x[1]}) < 1.5 * t) continue;
+      ++count;
+      worst = std::max(worst, std::abs(s.lfs - t / 2) / voxel);
+    }
+    std::printf("slab t=%g shift %g: %d points, max |lfs - t/2| %.3f voxel, thinnest %.5f, %llu medial\n", t, shift,
+                count, worst, st.thinnestPart, (unsigned long long)st.medialPoints);
+    EXPECT_GT(count, 100000);
+    EXPECT_LT(worst, 1.0);
+    EXPECT_NEAR(st.thinnestPart, t, voxel);
+  }
+}
+
+TEST(FeatureSize, BallIsItsRadiusEverywhere) {
+  // lfs(x) = dist to the center (the medial axis) + dist to the sphere = R.
+  const V3 c = v3(0.013, -0.021, 0.008);
+  const double r = 0.3, voxel = 0.02;
+  FeatureSizeStats st;
+  const auto l = estimate(sphere(c, r), voxel, 0.5, &st);
+  double worst = 0, sum = 0;
+  int count = 0;
+  for (const auto& s : interiorSamples(*l)) {
+    ++count;
+    const double e = std::abs(s.lfs - r) / voxel;
+    worst = std::max(worst, e);
+    sum += e;
+  }
+  std::printf("ball r=%g voxel %g: %d points, max |lfs - R| %.3f voxel, mean %.3f, thinnest %.4f\n", r, voxel, count,
+              worst, sum / count, st.thinnestPart);
+  EXPECT_GT(count, 10000);
+  EXPECT_LT(worst, 2.0);
+  EXPECT_NEAR(st.thinnestPart, 2 * r, 2 * voxel);
+}
+
+/// Brute-force local feature size of a domain given by its exact distance to the boundary d(x)
+/// (x inside): the medial axis sampled as the points of a fine lattice (step `step`) inside the
+/// domain, farther than the differences' reach from the boundary, where the central-difference
+/// gradient of d (over +-step) is clearly shorter than 1 (off the medial axis a distance function has
+/// |grad d| = 1); lfs(x) = d(x) + the distance to the nearest such sample. Analytic distances
+/// only: no mesh, no closest points, no lattice of the estimate.
+class BruteForceFeatureSize {
+ public:
+  BruteForceFeatureSize(std::function<double(const V3&)> distance, const AABB<3>& box, double step)
+      : distance_(std::move(distance)) {
+    // Every lattice line across a sheet has a sample within step/2 of it, which the differences
+    // over +-step straddle.
+    const double eps = step;
+    for (double z = box.lo[2] + step / 2; z < box.hi[2]; z += step)
+      for (double y = box.lo[1] + step / 2; y < box.hi[1]; y += step)
+        for (double x = box.lo[0] + step / 2; x < box.hi[0]; x += step) {
+          const V3 p = v3(x, y, z);
+          const double d = distance_(p);
+          if (!(d > 1.5 * eps)) continue;  // outside, or too near the boundary for the differences
+          V3 g;
+          for (int k = 0; k < 3; ++k) {
+            V3 a = p, b = p;
+            a[k] += eps;
+            b[k] -= eps;
+            g[k] = (distance_(a) - distance_(b)) / (2 * eps);
+          }
+          if (norm(g) < 0.9) medial_.push_back(p);
+        }
+  }
+  double lfs(const V3& x) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const V3& m : medial_) best = std::min(best, squaredNorm(m - x));
+    return distance_(x) + std::sqrt(best);
+  }
+  size_t medialSamples() const { return medial_.size(); }
+
+ private:
+  std::function<double(const V3&)> distance_;
+  std::vector<V3> medial_;
+};
+
+/// Compares the estimate at random lattice points inside the domain with the brute force
+/// (clamped to reach); returns the errors in voxels, sorted.
+std::vector<double> compareWithBruteForce(const FeatureSizeLattice& l, const BruteForceFeatureSize& truth,
+                                          int samples, unsigned seed) {
+  const std::vector<LatticeSample> pts = interiorSamples(l);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<size_t> pick(0, pts.size() - 1);
+  std::vector<double> errors;
+  for (int i = 0; i < samples; ++i) {
+    const LatticeSample& s = pts[pick(rng)];
+    errors.push_back(std::abs(s.lfs - std::min(truth.lfs(s.x), l.reach)) / l.voxelSize);
+
+  }
+  std::sort(errors.begin(), errors.end());
+  return errors;
+}
+
+TEST(FeatureSize, BoxMinusSphereMatchesBruteForce) {
+  // The block with a spherical hole of examples/block-with-hole.json (the sphere's center on the
+  // top face: right-angled creases). Inside, d = min(distance to the box's faces, to the sphere).
+  const V3 lo = v3(0, 0, 0), hi = v3(1, 1, 0.4), c = v3(0.5, 0.5, 0.4);
+  const double r = 0.25, voxel = 0.0125;
+  const auto distance = [&](const V3& x) {  // negative outside
+    double d = sphereDistance(c, r, x);
+    for (int k = 0; k < 3; ++k) d = std::min({d, x[k] - lo[k], hi[k] - x[k]});
+    return d;
+  };
+  const auto l = estimate(op(CsgOp::Difference, {box(lo, hi), sphere(c, r)}), voxel, 0.3);
+  const BruteForceFeatureSize truth(distance, AABB<3>{lo, hi}, voxel / 2);
+  const std::vector<double> e = compareWithBruteForce(*l, truth, 400, 21);
+  std::printf("box - sphere voxel %g: %zu medial samples; error median %.3f, p90 %.3f, p99 %.3f, max %.3f voxel\n", voxel,
+              truth.medialSamples(), e[e.size() / 2], e[e.size() * 9 / 10], e[e.size() * 99 / 100], e.back());
+  EXPECT_LT(e[e.size() * 9 / 10], 1.5);
+  EXPECT_LT(e.back(), 4.0);
+}
+
+/// Distance from x (inside A or B) to the complement of the union of boxes A and B: the
+/// complement is the union over face pairs of {beyond a face of A} and {beyond a face of B}.
+double unionInsideDistance(const AABB<3>& a, const AABB<3>& b, const V3& x) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int fa = 0; fa < 6; ++fa)
+    for (int fb = 0; fb < 6; ++fb) {
+      const int ka = fa / 2, kb = fb / 2;
+      const bool upperA = fa % 2, upperB = fb % 2;
+      const double pa = upperA ? a.hi[ka] : a.lo[ka], pb = upperB ? b.hi[kb] : b.lo[kb];
+      // Beyond face fa: y[ka] >= pa (upper) or <= pa (lower); the gap along that axis:
+      const double ga = upperA ? std::max(0.0, pa - x[ka]) : std::max(0.0, x[ka] - pa);
+      const double gb = upperB ? std::max(0.0, pb - x[kb]) : std::max(0.0, x[kb] - pb);
+      double d;
+      if (ka != kb) {
+        d = std::sqrt(ga * ga + gb * gb);
+      } else if (upperA == upperB) {
+        d = std::max(ga, gb);  // both half-lines of one axis point the same way: the farther
+      } else {
+        // An interval [lower, upper] of the axis, empty if the half-lines miss each other.
+        const double lower = upperA ? pa : pb, upper = upperA ? pb : pa;
+        if (lower > upper) continue;
+        d = x[ka] < lower ? lower - x[ka] : x[ka] > upper ? x[ka] - upper : 0.0;
+      }
+      best = std::min(best, d);
+    }
+  return best;
+}
+
+TEST(FeatureSize, TwoBoxUnionMatchesBruteForce) {
+  // An L-shaped step: a plate and a block on it, overlapping; concave creases along the step.
+  const AABB<3> a{v3(0, 0, 0), v3(1, 0.6, 0.1)}, b{v3(0.5, 0, 0.05), v3(1, 0.6, 0.4)};
+  const double voxel = 0.01;
+  const auto l = estimate(op(CsgOp::Union, {box(a.lo, a.hi), box(b.lo, b.hi)}), voxel, 0.3);
+  const auto distance = [&](const V3& x) {
+    if (!a.contains(x) && !b.contains(x)) return -1.0;
+    return unionInsideDistance(a, b, x);
+  };
+  AABB<3> both = a;
+  both.extend(b);
+  const BruteForceFeatureSize truth(distance, both, voxel / 2);
+  const std::vector<double> e = compareWithBruteForce(*l, truth, 400, 22);
+  std::printf("two-box union voxel %g: %zu medial samples; error median %.3f, p90 %.3f, p99 %.3f, max %.3f voxel\n",
+              voxel, truth.medialSamples(), e[e.size() / 2], e[e.size() * 9 / 10], e[e.size() * 99 / 100], e.back());
+  EXPECT_LT(e[e.size() * 9 / 10], 1.5);
+  EXPECT_LT(e.back(), 4.0);
+}
+
+TEST(FeatureSize, IdenticalForAnyThreadCount) {
+  // A wall exactly between lattice planes puts points equidistant from both sides: their closest
+  // point must not depend on the threads of meshToVolume.
+  const CsgNode<3> root = op(CsgOp::Difference, {box(v3(0, 0, 0), v3(0.6, 0.4, 0.2)),
+                                                 box(v3(0.1, 0.1, 0.05), v3(0.5, 0.3, 0.15)),
+                                                 sphere(v3(0.3, 0.2, 0.2), 0.08)});
+  std::shared_ptr<const FeatureSizeLattice> one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = estimate(root, 0.01, 0.2);
+  }
+  const auto all = estimate(root, 0.01, 0.2);
+  EXPECT_EQ(one->blockIndex, all->blockIndex);
+  ASSERT_EQ(one->blocks.size(), all->blocks.size());
+  size_t differ = 0;
+  for (size_t b = 0; b < one->blocks.size(); ++b)
+    for (int o = 0; o < FeatureSizeLattice::kBlockPoints; ++o)
+      if (std::memcmp(&one->blocks[b][o], &all->blocks[b][o], sizeof(float)) != 0) ++differ;
+  EXPECT_EQ(differ, 0u);
+}
+
+TEST(FeatureSize, DefaultVoxelSizeResolvesTheThinnestPart) {
+  // Slab of thickness 0.05: 10 voxels across it when the floor is small, the floor's /2.5 when
+  // that is coarser, and at least 4 voxels across it whatever the floor.
+  const CsgDomain<3> slab(box(v3(0, 0, 0), v3(1, 1, 0.05)));
+  const double fine = defaultFeatureSizeVoxelSize(slab, 0.001, 0.1, 400'000'000);
+  // The first pass (voxel cbrt(0.05 / 2.5 10^5) = 0.0058) measures the thickness to a voxel.
+  EXPECT_GE(fine, (0.05 - 0.0058) / 10);
+  EXPECT_LE(fine, 0.05 / 10 * (1 + 1e-6));
+  EXPECT_DOUBLE_EQ(defaultFeatureSizeVoxelSize(slab, 0.02, 0.1, 400'000'000), 0.02 / 2.5);
+  EXPECT_LE(defaultFeatureSizeVoxelSize(slab, 1.0, 0.1, 400'000'000), 0.05 / 4);
+  // A cube has no part thinner than itself within a band of 0.1: twice the band over 10.
+  const CsgDomain<3> cube(box(v3(0, 0, 0), v3(1, 1, 1)));
+  EXPECT_NEAR(defaultFeatureSizeVoxelSize(cube, 0.001, 0.1, 400'000'000), 0.02, 1e-12);
+  EXPECT_THROW(defaultFeatureSizeVoxelSize(cube, 0, 0.1, 1000), std::invalid_argument);
+  EXPECT_THROW(defaultFeatureSizeVoxelSize(cube, 0.01, -1, 1000), std::invalid_argument);
+}
+
+TEST(FeatureSize, LimitAndInvalidArguments) {
+  const CsgDomain<3> unitBox(box(v3(0, 0, 0), v3(1, 1, 1)));
+  FeatureSizeOptions o;
+  o.voxelSize = 0.001;
+  o.reach = 0.05;
+  try {
+    estimateFeatureSize(unitBox, o);
+    FAIL() << "no LimitError";
+  } catch (const LimitError& e) {
+    EXPECT_STREQ(e.what(),
+                 "the feature-size grid would need about 7.5e8 voxels (voxel size 0.001, reach 0.05), more than "
+                 "the limit 4e8; raise grid.voxel_size");
+  }
+  auto expectInvalid = [&](double voxel, double reach, const std::string& message) {
+    FeatureSizeOptions bad;
+    bad.voxelSize = voxel;
+    bad.reach = reach;
+    try {
+      estimateFeatureSize(unitBox, bad);
+      FAIL() << "no invalid_argument for " << voxel << ", " << reach;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(e.what(), message);
+    }
+  };
+  expectInvalid(0, 0.1, "voxel size must be positive and finite, got 0");
+  expectInvalid(INFINITY, 0.1, "voxel size must be positive and finite, got inf");
+  expectInvalid(0.01, -1, "reach must be positive and finite, got -1");
+  // A plate thinner than the voxels has no lattice point inside.
+  FeatureSizeOptions coarse;
+  coarse.voxelSize = 0.1;
+  coarse.reach = 0.2;
+  const CsgDomain<3> plate(box(v3(0.01, 0.01, 0.01), v3(0.99, 0.99, 0.05)));
+  try {
+    estimateFeatureSize(plate, coarse);
+    FAIL() << "no invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "no point of the feature-size lattice (voxel size 0.1) lies inside the domain; lower "
+                           "grid.voxel_size");
+  }
 }
 
 }  // namespace

@@ -189,6 +189,10 @@ SharpFeatures findSharpFeatures(const CsgDomain<3>& domain, double relativeToler
   const double size = bounds.maxExtent();
   const double tol = relativeTolerance * size;
   const double eps = 1e-7 * size;  // wedge offset: far above rounding, far below any feature
+  // Where a curve is tangent to a surface its two crossings are accurate to about the square
+  // root of the rounding only (1e-8 relative): pieces shorter than this and ends closer than it
+  // are one point, so a tangency makes one corner, not two a hair apart.
+  const double pointTol = std::max(tol, eps);
   const std::vector<Surface> surfaces = surfacesOf(domain);
 
   auto sameCurve = [&](const CreaseCurve& a, const CreaseCurve& b) {
@@ -200,7 +204,7 @@ SharpFeatures findSharpFeatures(const CsgDomain<3>& domain, double relativeToler
   };
   auto addCorner = [&](const Vec<3>& x) {
     for (const Vec<3>& c : result.corners)
-      if (distance(c, x) <= tol) return;
+      if (distance(c, x) <= pointTol) return;
     result.corners.push_back(x);
   };
 
@@ -229,7 +233,7 @@ SharpFeatures findSharpFeatures(const CsgDomain<3>& domain, double relativeToler
           CreaseCurve piece = curve;
           piece.t0 = ts[k];
           piece.t1 = ts[k + 1];
-          if (piece.length() <= tol) continue;
+          if (piece.length() <= pointTol) continue;
           if (!isCrease(domain, surfaces[i], surfaces[j], piece.point(0.5 * (ts[k] + ts[k + 1])), eps)) continue;
           bool duplicate = false;  // the same piece found from another pair of coincident surfaces
           for (const CreaseCurve& c : result.creases) duplicate = duplicate || sameCurve(c, piece);
@@ -256,7 +260,7 @@ SharpFeatures findSharpFeatures(const CsgDomain<3>& domain, double relativeToler
   for (std::size_t a = 0; a < ends.size(); ++a) {
     std::vector<std::size_t> meeting;
     for (std::size_t b = 0; b < ends.size(); ++b)
-      if (distance(ends[a].x, ends[b].x) <= tol) meeting.push_back(b);
+      if (distance(ends[a].x, ends[b].x) <= pointTol) meeting.push_back(b);
     const bool smooth = meeting.size() == 2 &&
                         dot(ends[meeting[0]].tangent, ends[meeting[1]].tangent) < -1 + 1e-6;
     if (!smooth) addCorner(ends[a].x);

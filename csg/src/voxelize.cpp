@@ -1,5 +1,6 @@
 /// @file voxelize.cpp
-/// @brief CSG domain -> OpenVDB narrow-band signed-distance grid. The only translation unit of the
+/// @brief CSG domain -> OpenVDB narrow-band signed-distance grid, and the domain's local feature
+///        size estimate on the same lattice (see voxelize.h). The only translation unit of the
 ///        project that includes OpenVDB headers.
 ///
 /// Pipeline:
@@ -25,6 +26,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/math/Proximity.h>
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -444,13 +446,17 @@ openvdb::Vec3d solveCell(const CellQef& q) {
   return openvdb::Vec3d(x[0], x[1], x[2]) + q.c.asVec3d();
 }
 
-/// Euclidean narrow band of half-width `halfWidth` voxels around the boundary of `domain`, whose
-/// CSG level set (right signs, distances only near the surface) is `sdf`. See the file comment.
-FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
-                           const openvdb::math::Transform& xform, float halfWidth) {
-  namespace vt = openvdb::tools;
+/// The boundary as dual contouring meshes it: index-space points and quads (vertex order around
+/// each quad).
+struct BoundaryMesh {
+  std::vector<openvdb::Vec3d> points;
+  std::vector<openvdb::Vec4I> quads;
+};
+
+/// Dual contouring of the sign changes of `sdf` (the CSG level set of `domain`, voxel size h) with
+/// the analytic CSG's crossings and normals. See the file comment.
+BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, double h) {
   const FloatTree& signTree = sdf.constTree();
-  const double h = xform.voxelSize()[0];
 
   // 1. Sign-changing edges, with exact crossings and normals (in parallel over leaves).
   tbb::enumerable_thread_specific<std::vector<Crossing>> found;
@@ -541,10 +547,19 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cells.size()), [&](const auto& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) points[i] = solveCell(cells[i]);
   });
-  cells = {};
+  return {std::move(points), std::move(quads)};
+}
+
+/// Euclidean narrow band of half-width `halfWidth` voxels around the boundary of `domain`, whose
+/// CSG level set (right signs, distances only near the surface) is `sdf`. See the file comment.
+FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
+                           const openvdb::math::Transform& xform, float halfWidth) {
+  namespace vt = openvdb::tools;
+  const FloatTree& signTree = sdf.constTree();
+  const BoundaryMesh boundary = contourBoundary(domain, sdf, xform.voxelSize()[0]);
 
   // 3. Exact unsigned distances to the mesh (index-space points), signs from the CSG grid.
-  vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> mesh(points, quads);
+  vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> mesh(boundary.points, boundary.quads);
   FloatGrid::Ptr grid = vt::meshToVolume<FloatGrid>(mesh, xform, halfWidth, halfWidth,
                                                     vt::UNSIGNED_DISTANCE_FIELD);
   openvdb::tree::LeafManager<FloatTree> leaves(grid->tree());
@@ -557,6 +572,114 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
   });
   vt::signedFloodFill(grid->tree());
   return grid;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The local feature size: closest boundary points in a band inside the domain, the medial points
+// where they jump, and the distance to those by vector propagation (see voxelize.h).
+
+constexpr int kLatticeMargin = 3;           ///< lattice voxels around the domain's box
+constexpr float kSignBandVoxels = 3;        ///< the sign grid needs its band only at the surface
+constexpr float kExteriorBandVoxels = 2;    ///< no estimate outside: the least band meshToVolume keeps
+constexpr double kMedialCos = 0.5;          ///< directions to the closest points > 60 degrees apart
+constexpr double kMedialSeparation = 1.5;   ///< closest points > 1.5 voxels apart
+constexpr int kPropagationRounds = 2;       ///< rounds of a forward and a backward sweep
+constexpr double kVoxelsPerFloor = 2.5;     ///< defaultFeatureSizeVoxelSize: as for `boundary`
+constexpr double kVoxelsAcrossThinnest = 10;     ///< the default resolution's aim
+constexpr double kLeastVoxelsAcrossThinnest = 4; ///< ... and its limit whatever the floor
+constexpr double kFirstPassDivisions = 100; ///< of the domain's largest extent
+constexpr double kFirstPassPoints = 2.5e5;  ///< lattice points in the domain's box
+
+constexpr int kSide = FeatureSizeLattice::kBlockSide;
+constexpr int kPoints = FeatureSizeLattice::kBlockPoints;
+
+/// What the estimate knows at a lattice point of a stored block.
+enum class PointKind : std::uint8_t {
+  Outside,  ///< outside the domain: no estimate
+  Band,     ///< inside, within the band: closest point known
+  Deep      ///< inside, beyond the band: lfs >= d >= reach
+};
+
+/// Per stored block: kinds, closest boundary points (as offsets from the point, index units)
+/// and the nearest medial point found so far (index, squared distance in index units).
+struct BlockWork {
+  std::array<PointKind, kPoints> kind;
+  std::array<openvdb::Vec3f, kPoints> closest;
+  std::array<std::int32_t, kPoints> medial;
+  std::array<float, kPoints> medialSq;
+};
+
+openvdb::Coord pointCoord(const std::array<int, 3>& origin, int offset) {
+  return openvdb::Coord(origin[0] + offset % kSide, origin[1] + (offset / kSide) % kSide,
+                        origin[2] + offset / (kSide * kSide));
+}
+
+std::array<int, 3> toArray(const openvdb::Coord& c) { return {c[0], c[1], c[2]}; }
+
+/// Squared distance (index units) from v to quad `poly` of the mesh, and the closest point. The
+/// quad is split as meshToVolume splits it.
+double quadSquaredDistance(const BoundaryMesh& mesh, std::size_t poly, const openvdb::Vec3d& v,
+                           openvdb::Vec3d& closest) {
+  const openvdb::Vec4I& q = mesh.quads[poly];
+  const openvdb::Vec3d& a = mesh.points[q[0]];
+  const openvdb::Vec3d& b = mesh.points[q[1]];
+  const openvdb::Vec3d& c = mesh.points[q[2]];
+  const openvdb::Vec3d& d = mesh.points[q[3]];
+  openvdb::Vec3d uvw;
+  const openvdb::Vec3d p1 = openvdb::math::closestPointOnTriangleToPoint(a, c, b, v, uvw);
+  const openvdb::Vec3d p2 = openvdb::math::closestPointOnTriangleToPoint(a, d, c, v, uvw);
+  const double d1 = (v - p1).lengthSqr(), d2 = (v - p2).lengthSqr();
+  closest = d2 < d1 ? p2 : p1;
+  return std::min(d1, d2);
+}
+
+void validate(const FeatureSizeOptions& o) {
+  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
+    throw std::invalid_argument("voxel size must be positive and finite, got " + formatLength(o.voxelSize));
+  if (!(o.reach > 0) || !std::isfinite(o.reach))
+    throw std::invalid_argument("reach must be positive and finite, got " + formatLength(o.reach));
+}
+
+/// The 13 lattice offsets that precede a point in raster order (z, then y, then x ascending).
+std::vector<std::array<int, 3>> precedingOffsets() {
+  std::vector<std::array<int, 3>> r;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dz < 0 || (dz == 0 && (dy < 0 || (dy == 0 && dx < 0)))) r.push_back({dx, dy, dz});
+  return r;
+}
+
+/// Vector propagation of the nearest medial point over the stored points (Danielsson's method
+/// with the 26-neighbourhood): sweeps in raster order and back, each point taking a neighbour's
+/// medial point when that one is nearer. Sequential, hence deterministic.
+void propagateNearestMedial(const FeatureSizeLattice& lattice, std::vector<BlockWork>& work,
+                            const std::vector<openvdb::Vec3d>& medial) {
+  const std::vector<std::array<int, 3>> before = precedingOffsets();
+  for (int round = 0; round < 2 * kPropagationRounds; ++round) {
+    const bool forward = round % 2 == 0;
+    const int sign = forward ? 1 : -1;
+    lattice.sweep(forward, [&](std::int32_t b, int offset, const std::array<int, 3>& q,
+                               const FeatureSizeLattice::Neighbours& around) {
+      BlockWork& w = work[std::size_t(b)];
+      std::int32_t& mine = w.medial[std::size_t(offset)];
+      float& mineSq = w.medialSq[std::size_t(offset)];
+      const openvdb::Vec3d qv(q[0], q[1], q[2]);
+      const bool inner = around.inner();
+      for (const auto& d : before) {
+        int no = offset + sign * ((d[2] * kSide + d[1]) * kSide + d[0]);
+        const std::int32_t nb = inner ? b : around(sign * d[0], sign * d[1], sign * d[2], no);
+        if (nb < 0) continue;
+        const std::int32_t m = work[std::size_t(nb)].medial[std::size_t(no)];
+        if (m < 0 || m == mine) continue;
+        const float d2 = float((qv - medial[std::size_t(m)]).lengthSqr());
+        if (d2 < mineSq || (d2 == mineSq && m < mine)) {
+          mineSq = d2;
+          mine = m;
+        }
+      }
+    });
+  }
 }
 
 }  // namespace
@@ -622,6 +745,285 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
     stats->memoryBytes = grid->memUsage();
   }
   return std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize));
+}
+
+std::shared_ptr<const FeatureSizeLattice> estimateFeatureSize(const CsgDomain<3>& domain,
+                                                              const FeatureSizeOptions& options,
+                                                              FeatureSizeStats* stats) {
+  validate(options);
+  const AABB<3>& box = domain.bounds();
+  // Every grid uses the float voxel size of voxelizeDomain: index i is the world point i * h.
+  const float voxel = static_cast<float>(options.voxelSize);
+  const double h = double(voxel), reach = options.reach;
+  auto noPointInside = [&] {
+    return std::invalid_argument("no point of the feature-size lattice (voxel size " + formatLength(h) +
+                                 ") lies inside the domain; lower grid.voxel_size");
+  };
+  if (box.empty()) throw noPointInside();
+  for (int k = 0; k < 3; ++k)
+    if (!(std::max(std::abs(box.lo[k]), std::abs(box.hi[k])) / h < 1e9))
+      throw std::invalid_argument("the domain's box is too many voxels of size " + formatLength(h) + " from the origin");
+
+  auto lattice = std::make_shared<FeatureSizeLattice>();
+  lattice->voxelSize = h;
+  lattice->reach = reach;
+  double boxPoints = 1;
+  for (int k = 0; k < 3; ++k) {
+    const int lo = int(std::floor(box.lo[k] / h)) - kLatticeMargin;
+    const int hi = int(std::ceil(box.hi[k] / h)) + kLatticeMargin;
+    auto floorDiv = [](int a) { return a >= 0 ? a / kSide : -((-a + kSide - 1) / kSide); };
+    lattice->firstBlock[k] = floorDiv(lo);
+    lattice->blockCounts[k] = floorDiv(hi) - lattice->firstBlock[k] + 1;
+    boxPoints *= double(lattice->blockCounts[k]) * kSide;
+  }
+  // A stored block is within reach of the boundary by the CSG distance at its center.
+  const double blockHalfDiagonal = 0.5 * std::sqrt(3.0) * (kSide - 1) * h;
+  const std::uint64_t estimate = std::min(
+      toCount(boxPoints), estimateBandVoxels(domain, h, reach + 2 * blockHalfDiagonal));
+  if (estimate > options.maxVoxels) {
+    throw LimitError("the feature-size grid would need about " + formatCount(double(estimate)) +
+                     " voxels (voxel size " + formatLength(h) + ", reach " + formatLength(reach) +
+                     "), more than the limit " + formatCount(double(options.maxVoxels)) +
+                     "; raise grid.voxel_size");
+  }
+  const std::array<int, 3>& counts = lattice->blockCounts;
+  lattice->blockIndex.assign(std::size_t(counts[0]) * std::size_t(counts[1]) * std::size_t(counts[2]), -1);
+  std::vector<std::array<int, 3>> origins;  // of the stored blocks (lattice coordinates)
+  std::size_t n = 0;
+  for (int bz = 0; bz < counts[2]; ++bz)
+    for (int by = 0; by < counts[1]; ++by)
+      for (int bx = 0; bx < counts[0]; ++bx, ++n) {
+        const std::array<int, 3> origin{(lattice->firstBlock[0] + bx) * kSide, (lattice->firstBlock[1] + by) * kSide,
+                                        (lattice->firstBlock[2] + bz) * kSide};
+        const Vec<3> center{{(origin[0] + 0.5 * (kSide - 1)) * h, (origin[1] + 0.5 * (kSide - 1)) * h,
+                             (origin[2] + 0.5 * (kSide - 1)) * h}};
+        if (std::abs(domain.signedBound(center)) - blockHalfDiagonal >= reach) continue;
+        lattice->blockIndex[n] = std::int32_t(origins.size());
+        origins.push_back(origin);
+      }
+
+  initializeOpenVdb();
+  const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
+  FloatGrid::Ptr sign = nodeLevelSet(domain.root(), voxel, kSignBandVoxels);
+  closeZeros(*sign);
+  if (sign->activeVoxelCount() == 0) throw noPointInside();
+  const BoundaryMesh mesh = contourBoundary(domain, *sign, h);
+
+  // Distances inside to the band's depth, with each voxel's closest polygon. Signed, so that the
+  // band can be deep inside and thin outside; its sign (cavities filled in) is not used.
+  namespace vt = openvdb::tools;
+  vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> adapter(mesh.points, mesh.quads);
+  openvdb::Int32Grid::Ptr polygons = openvdb::Int32Grid::create(std::int32_t(openvdb::util::INVALID_IDX));
+  FloatGrid::Ptr dist = vt::meshToVolume<FloatGrid>(adapter, *xform, kExteriorBandVoxels, float(reach / h) + 2,
+                                                    vt::DISABLE_RENORMALIZATION, polygons.get());
+
+  // Kinds and closest points. The closest polygon is re-decided among those meshToVolume recorded
+  // at the point and its 6 neighbours (a point on a medial sheet has some on either side), ties
+  // to the lowest index: a point equidistant from two polygons gets the same closest point
+  // whichever of them meshToVolume kept (its choice among ties is not specified).
+  std::vector<BlockWork> work(origins.size());
+  std::vector<std::pair<openvdb::Vec3d, double>> quadSpheres(mesh.quads.size());  // to skip far quads
+  for (std::size_t q = 0; q < mesh.quads.size(); ++q) {
+    openvdb::Vec3d center(0, 0, 0);
+    for (int k = 0; k < 4; ++k) center += 0.25 * mesh.points[mesh.quads[q][k]];
+    double radius = 0;
+    for (int k = 0; k < 4; ++k) radius = std::max(radius, (mesh.points[mesh.quads[q][k]] - center).length());
+    quadSpheres[q] = {center, radius};
+  }
+  const FloatTree& signTree = sign->constTree();
+  const FloatTree& distTree = dist->constTree();
+  const openvdb::Int32Tree& polygonTree = polygons->constTree();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    openvdb::tree::ValueAccessor<const FloatTree, false> signAcc(signTree), distAcc(distTree);
+    openvdb::tree::ValueAccessor<const openvdb::Int32Tree, false> polyAcc(polygonTree);
+    std::vector<std::int32_t> candidates;
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      BlockWork& w = work[b];
+      w.medial.fill(-1);
+      w.medialSq.fill(std::numeric_limits<float>::infinity());
+      for (int o = 0; o < kPoints; ++o) {
+        const openvdb::Coord c = pointCoord(origins[b], o);
+        if (!(signAcc.getValue(c) < 0)) {
+          w.kind[std::size_t(o)] = PointKind::Outside;
+          continue;
+        }
+        if (!distAcc.isValueOn(c)) {
+          w.kind[std::size_t(o)] = PointKind::Deep;
+          continue;
+        }
+        candidates.clear();
+        for (int n = 0; n < 7; ++n) {
+          openvdb::Coord nc = c;
+          if (n > 0) nc[(n - 1) / 2] += n % 2 ? -1 : 1;
+          const std::int32_t p = polyAcc.getValue(nc);
+          if ((n == 0 || polyAcc.isValueOn(nc)) && p >= 0 && std::size_t(p) < mesh.quads.size())
+            candidates.push_back(p);
+        }
+        std::sort(candidates.begin(), candidates.end());
+        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+        if (candidates.empty()) {
+          w.kind[std::size_t(o)] = PointKind::Deep;
+          continue;
+        }
+        const openvdb::Vec3d v = c.asVec3d();
+        double best = std::numeric_limits<double>::infinity();
+        std::int32_t bestPolygon = -1;
+        openvdb::Vec3d closest(0, 0, 0), cp;
+        for (const std::int32_t p : candidates) {  // ascending: a tie keeps the lowest index
+          const auto& [center, radius] = quadSpheres[std::size_t(p)];
+          const double lower = (v - center).length() - radius;
+          if (lower > 0 && lower * lower > best * (1 + 1e-9)) continue;  // farther than the best
+          const double d2 = quadSquaredDistance(mesh, std::size_t(p), v, cp);
+          if (d2 < best || (d2 == best && p < bestPolygon)) {
+            best = d2;
+            bestPolygon = p;
+            closest = cp;
+          }
+        }
+        w.kind[std::size_t(o)] = PointKind::Band;
+        w.closest[std::size_t(o)] = openvdb::Vec3f(closest - v);
+      }
+    }
+  });
+  dist.reset();
+  polygons.reset();
+  sign.reset();
+
+  // Medial points on the lattice edges where the closest-point map jumps; and the local maxima
+  // of the distance (26 neighbours), the half-thickness of a wall or a rod, or a ball's radius.
+  std::vector<std::vector<openvdb::Vec3d>> found(origins.size());
+  std::vector<double> smallestMaximum(origins.size(), std::numeric_limits<double>::infinity());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const BlockWork& w = work[b];
+      for (int o = 0; o < kPoints; ++o) {
+        if (w.kind[std::size_t(o)] != PointKind::Band) continue;
+        const openvdb::Coord c = pointCoord(origins[b], o);
+        const openvdb::Vec3d v = c.asVec3d();
+        const openvdb::Vec3d toV = -openvdb::Vec3d(w.closest[std::size_t(o)]);  // c(v) -> v
+        const openvdb::Vec3d cv = v - toV;
+        const double lenV = toV.length();
+        if (!(lenV > 1e-9)) continue;
+        bool maximum = true;
+        for (int n = 0; n < 27 && maximum; ++n) {
+          if (n == 13) continue;  // the point itself
+          int no = 0;
+          const std::int32_t nb = lattice->locate(toArray(c.offsetBy(n % 3 - 1, n / 3 % 3 - 1, n / 9 - 1)), no);
+          if (nb < 0) continue;
+          const PointKind kind = work[std::size_t(nb)].kind[std::size_t(no)];
+          maximum = kind == PointKind::Outside ||
+                    (kind == PointKind::Band &&
+                     openvdb::Vec3d(work[std::size_t(nb)].closest[std::size_t(no)]).length() <= lenV);
+        }
+        if (maximum) smallestMaximum[b] = std::min(smallestMaximum[b], lenV);
+        for (int axis = 0; axis < 3; ++axis) {
+          openvdb::Coord uc = c;
+          uc[axis] += 1;
+          int uo = 0;
+          const std::int32_t ub = lattice->locate(toArray(uc), uo);
+          if (ub < 0 || work[std::size_t(ub)].kind[std::size_t(uo)] != PointKind::Band) continue;
+          const openvdb::Vec3d u = uc.asVec3d();
+          const openvdb::Vec3d toU = -openvdb::Vec3d(work[std::size_t(ub)].closest[std::size_t(uo)]);
+          const openvdb::Vec3d cu = u - toU;
+          const double lenU = toU.length();
+          if (!(lenU > 1e-9)) continue;
+          const double cosine = toV.dot(toU) / (lenV * lenU);
+          if (!(cosine < kMedialCos) || !((cv - cu).length() > kMedialSeparation)) continue;
+          // The point v + s e of the edge equidistant from c(v) and c(u).
+          const double denominator = 2 * (cu[axis] - cv[axis]);
+          const double numerator = (v - cu).lengthSqr() - (v - cv).lengthSqr();
+          double s = std::abs(denominator) > 1e-12 ? numerator / denominator : 0.5;
+          s = std::min(std::max(s, 0.0), 1.0);
+          openvdb::Vec3d p = v;
+          p[axis] += s;
+          found[b].push_back(p);
+        }
+      }
+    }
+  });
+  std::vector<openvdb::Vec3d> medial;  // index space
+  for (auto& part : found) medial.insert(medial.end(), part.begin(), part.end());
+  found = {};
+
+  // Distance to the nearest medial point: seeded at the corners of each medial point's cell.
+  for (std::size_t m = 0; m < medial.size(); ++m) {
+    const openvdb::Vec3d& p = medial[m];
+    const int x0 = int(std::floor(p[0])), y0 = int(std::floor(p[1])), z0 = int(std::floor(p[2]));
+    for (int corner = 0; corner < 8; ++corner) {
+      const std::array<int, 3> q{x0 + (corner & 1), y0 + ((corner >> 1) & 1), z0 + ((corner >> 2) & 1)};
+      int o = 0;
+      const std::int32_t b = lattice->locate(q, o);
+      if (b < 0) continue;
+      BlockWork& w = work[std::size_t(b)];
+      const float d2 = float((openvdb::Vec3d(q[0], q[1], q[2]) - p).lengthSqr());
+      if (d2 < w.medialSq[std::size_t(o)]) {
+        w.medialSq[std::size_t(o)] = d2;
+        w.medial[std::size_t(o)] = std::int32_t(m);
+      }
+    }
+  }
+  propagateNearestMedial(*lattice, work, medial);
+
+  // lfs = min(d + dist(x, M), reach); +inf outside.
+  lattice->blocks.resize(origins.size());
+  std::uint64_t inside = 0, band = 0;
+  for (std::size_t b = 0; b < origins.size(); ++b) {
+    const BlockWork& w = work[b];
+    FeatureSizeLattice::Block& out = lattice->blocks[b];
+    for (int o = 0; o < kPoints; ++o) {
+      switch (w.kind[std::size_t(o)]) {
+        case PointKind::Outside:
+          out[std::size_t(o)] = std::numeric_limits<float>::infinity();
+          break;
+        case PointKind::Deep:
+          ++inside;
+          out[std::size_t(o)] = float(reach);
+          break;
+        case PointKind::Band: {
+          ++inside;
+          ++band;
+          const double d = double(w.closest[std::size_t(o)].length());
+          const double lfs = (d + std::sqrt(double(w.medialSq[std::size_t(o)]))) * h;
+          out[std::size_t(o)] = float(std::min(lfs, reach));
+          break;
+        }
+      }
+    }
+  }
+  if (inside == 0) throw noPointInside();
+
+  if (stats) {
+    stats->voxelSize = h;
+    stats->reach = reach;
+    stats->estimatedVoxels = estimate;
+    stats->storedPoints = std::uint64_t(origins.size()) * kPoints;
+    stats->interiorPoints = band;
+    stats->medialPoints = medial.size();
+    double thinnest = std::numeric_limits<double>::infinity();
+    for (const double m : smallestMaximum) thinnest = std::min(thinnest, 2 * m * h);
+    stats->thinnestPart = thinnest;
+    stats->memoryBytes = lattice->blocks.size() * sizeof(FeatureSizeLattice::Block) +
+                         lattice->blockIndex.size() * sizeof(std::int32_t);
+  }
+  return lattice;
+}
+
+double defaultFeatureSizeVoxelSize(const CsgDomain<3>& domain, double floor, double reach,
+                                   std::uint64_t maxVoxels) {
+  if (!(floor > 0) || !std::isfinite(floor))
+    throw std::invalid_argument("the feature size floor must be positive and finite, got " + formatLength(floor));
+  if (!(reach >= 0) || !std::isfinite(reach))
+    throw std::invalid_argument("reach must be non-negative and finite, got " + formatLength(reach));
+  const AABB<3>& box = domain.bounds();
+  FeatureSizeOptions first;
+  first.voxelSize = std::min(box.maxExtent() / kFirstPassDivisions, std::cbrt(box.volume() / kFirstPassPoints));
+  first.reach = reach + 2 * first.voxelSize;
+  first.maxVoxels = maxVoxels;
+  FeatureSizeStats st;
+  estimateFeatureSize(domain, first, &st);
+  const double t = st.thinnestPart;
+  return std::min(t / kLeastVoxelsAcrossThinnest,
+                  std::max(floor / kVoxelsPerFloor, std::min(t, 2 * reach) / kVoxelsAcrossThinnest));
 }
 
 double sampleSignedDistance(const BoundaryDistance<3>& grid, const Vec<3>& x) {

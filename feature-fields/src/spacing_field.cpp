@@ -529,7 +529,7 @@ class MinNode final : public SpacingField<D> {
     }
     double reach = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (!children_[i]->usesBoundary()) continue;
+      if (!children_[i]->usesBoundary() && !children_[i]->usesFeatureSize()) continue;
       const double others = i == argFirst ? second : first;
       reach = std::max(reach, children_[i]->boundaryReach(box, std::min(cap, others)));
     }
@@ -546,6 +546,19 @@ class MinNode final : public SpacingField<D> {
   double smallestBoundarySize() const override {
     double s = kInf;
     for (const auto& c : children_) s = std::min(s, c->smallestBoundarySize());
+    return s;
+  }
+  bool usesFeatureSize() const override {
+    for (const auto& c : children_)
+      if (c->usesFeatureSize()) return true;
+    return false;
+  }
+  void bindFeatureSize(const std::shared_ptr<const FeatureSizeLattice>& lfs) override {
+    for (auto& c : children_) c->bindFeatureSize(lfs);
+  }
+  double featureSizeFloor() const override {
+    double s = kInf;
+    for (const auto& c : children_) s = std::min(s, c->featureSizeFloor());
     return s;
   }
   std::string describe() const override {
@@ -578,6 +591,11 @@ class ScaleNode final : public SpacingField<D> {
   }
   bool usesBoundary() const override { return child_->usesBoundary(); }
   double smallestBoundarySize() const override { return by_ * child_->smallestBoundarySize(); }
+  bool usesFeatureSize() const override { return child_->usesFeatureSize(); }
+  void bindFeatureSize(const std::shared_ptr<const FeatureSizeLattice>& lfs) override {
+    child_->bindFeatureSize(lfs);
+  }
+  double featureSizeFloor() const override { return child_->featureSizeFloor(); }
   std::string describe() const override {
     return "scale(by " + num(by_) + ", " + child_->describe() + ")";
   }

@@ -1,8 +1,7 @@
 /// @file flat_hash_map.h
 /// @brief An open-addressing hash map from nonzero 64-bit keys (cell keys, which carry a level
 ///        above their coordinates) to 32-bit values: linear probing, no deletion; the filter's
-///        seed index. (The octree keeps std::unordered_set: its keys are met in Morton order,
-///        and the identity hash's locality measured faster there than scattering them.)
+///        seed index, and the octree balance's set of split nodes (values unused).
 #pragma once
 
 #include <cstdint>

@@ -1,17 +1,23 @@
 #include "wellspaced/generator/generate_points.h"
 
+#include <sys/mman.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/random.h"
 #include "format_count.h"
+#include "wellspaced/generator/point_limit.h"
 #include "seed_index.h"
 
 namespace wellspaced {
@@ -22,47 +28,271 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-struct Candidate {
-  std::uint64_t priority;
-  double g;
-};
-
-template <int D>
+/// The filter's unit of work: the leaves under one tree node of the tile level.
 struct Tile {
   std::uint64_t code = 0;     ///< Morton code at the tile level
   std::size_t leafBegin = 0;  ///< its leaves are a contiguous Morton range
   std::size_t leafEnd = 0;
-  std::vector<Vec<D>> seeds;
-  std::vector<double> spacing;
+  int colour = 0;             ///< parity class: tiles of one colour are filtered independently
 };
 
-/// A lower bound of the size of any maximal g-spaced set (a (2 + alpha)-sample with
-/// alpha <= sqrt(2) - 1): every ball of radius (2 + sqrt(2) - 1) g holds a point, so a box of
-/// volume V that is inside the domain, with g <= h on it, holds at least about V / ball(2.5 h)
-/// points. Summed over the boxes of a coarse, fixed subdivision; cheap and made before any work.
+/// The seeds a tile accepted, in the order it accepted them.
 template <int D>
-double estimatePointsLowerBound(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale) {
-  const AABB<D> bounds = domain.bounds();
-  const double side = bounds.maxExtent();
-  constexpr int kCells = D == 3 ? 16 : 64;
-  const double cell = side / kCells;
-  const double ballFactor = D == 3 ? 4.0 / 3.0 * M_PI : M_PI;
-  double total = 0;
-  std::array<int, D> c{};
-  while (true) {
-    AABB<D> box;
-    for (int i = 0; i < D; ++i) {
-      box.lo[i] = bounds.lo[i] + cell * c[i];
-      box.hi[i] = box.lo[i] + cell;
-    }
-    if (domain.classify(box) == BoxClass::Inside)
-      total += box.volume() / (ballFactor * std::pow(2.5 * scale * field.bounds(box).hi, D));
-    int i = 0;
-    for (; i < D && ++c[i] == kCells; ++i) c[i] = 0;
-    if (i == D) break;
-  }
-  return total;
+using TileSeeds = std::vector<SpacedPoint<D>>;
+
+/// Ask the kernel to back the whole 2 MiB pages of [data, data + bytes) with huge pages: the
+/// first touch of fresh 4 KiB pages dominates filling a large array (measured: 0.22 s against
+/// 0.03 s for 24 MB on the benchmark machine).
+void adviseHugePages(const void* data, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
 }
+
+/// What filtering one tile cost, in thread seconds.
+struct TileWork {
+  std::uint64_t candidates = 0;
+  std::uint64_t haloSeeds = 0;
+  double secondsCandidates = 0;
+  double secondsHalo = 0;
+  double secondsSelect = 0;
+};
+
+/// A worker's memory, reused from tile to tile (nothing in it outlives a tile).
+template <int D>
+struct FilterScratch {
+  std::vector<SpacedPoint<D>> drawn;    ///< the candidates, in generation order
+  std::vector<std::uint16_t> priority;  ///< of drawn[i]
+  int bucketBits = 1;                   ///< the top bits of the priority that sort
+  std::vector<std::uint32_t> bucketStart;
+  std::vector<Vec<D>> corners;          ///< of a leaf's stratified cells, plus half a hash unit
+  std::vector<SpacedPoint<D>> ordered;  ///< drawn, in priority order
+  std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
+  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds (copied out at the end: one allocation)
+  TileSeedGrid<D> seeds;
+};
+
+
+/// The oversampling and the greedy filter of one tile at a time. A tile's seeds depend only on
+/// its own leaves, the fixed seeds and the seeds of its neighbours of lower colour: any schedule
+/// that filters a tile after those neighbours gives the same seeds.
+template <int D>
+class TileFilter {
+ public:
+  TileFilter(const BalancedOctree<D>& tree, const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+             int oversampling, std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel)
+      : tree_(tree), domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
+        seedHash_(mix64(seed)), fixed_(fixed), tileLevel_(tileLevel) {
+    const auto& leaves = tree.leaves();
+    const int tileShift = D * (kMaxTreeLevel - tileLevel);
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+      const std::uint64_t code = leaves[i].code >> tileShift;
+      if (tiles_.empty() || tiles_.back().code != code) {
+        if (!tiles_.empty()) tiles_.back().leafEnd = i;
+        const ICoord<D> c = mortonDecode<D>(code);
+        int colour = 0;
+        for (int k = 0; k < D; ++k) colour |= int(c[k] & 1) << k;
+        tiles_.push_back({code, i, i, colour});
+      }
+    }
+    if (!tiles_.empty()) tiles_.back().leafEnd = leaves.size();
+    cellsPerLeaf_ = 1;
+    for (int k = 0; k < D; ++k) cellsPerLeaf_ *= oversampling;
+    for (const Tile& t : tiles_)
+      if (double(t.leafEnd - t.leafBegin) * cellsPerLeaf_ >= 4294967296.0)
+        throw LimitError("a filter tile holds " + formatCount(double(t.leafEnd - t.leafBegin) * cellsPerLeaf_) +
+                         " candidates, more than 2^32; the spacing varies too much for one tile");
+    // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
+    // hash unit (coordinates at the centres of the 2^(64 / D) steps).
+    cellOffsets_.resize(std::size_t(cellsPerLeaf_));
+    for (int j = 0; j < cellsPerLeaf_; ++j)
+      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
+        cellOffsets_[j][k] = rest % oversampling + 0.5 * kAxisUnit;
+    fixedByTile_.resize(fixed.points.size());
+    for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
+    std::sort(fixedByTile_.begin(), fixedByTile_.end());
+  }
+
+  const std::vector<Tile>& tiles() const { return tiles_; }
+
+  /// Filter tile t into out; done holds the seeds of the tiles filtered before (those of its
+  /// neighbours of lower colour are read).
+  TileWork filter(std::size_t t, const std::vector<TileSeeds<D>>& done, FilterScratch<D>& scratch,
+                  TileSeeds<D>& out) const {
+    TileWork work;
+    auto t0 = std::chrono::steady_clock::now();
+    const Tile& tile = tiles_[t];
+    const ICoord<D> tc = mortonDecode<D>(tile.code);
+    const AABB<D> tileBox = tree_.nodeBox(tileLevel_, tc);
+    const Interval g = field_.bounds(tileBox);
+    const double gTop = scale_ * g.hi;
+    // A constant field has tight bounds: then no candidate needs field.value().
+    const double constantG = g.lo == g.hi ? scale_ * g.lo : 0;
+    scratch.seeds.reset(gTop);
+    drawCandidates(tile, constantG, scratch);
+    work.candidates = scratch.drawn.size();
+    orderCandidates(scratch);
+    auto t1 = std::chrono::steady_clock::now();
+    work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
+
+    // The seeds that can conflict with a candidate: closer than its g <= gTop to the tile.
+    gatherHalo(tile, tileBox.expanded(gTop), done, scratch.halo);
+    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
+    scratch.seeds.layOut();
+    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.insert(s.x, s.g);
+    work.haloSeeds = scratch.halo.size();
+    auto t2 = std::chrono::steady_clock::now();
+    work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
+
+    // The greedy maximal independent set in priority order.
+    scratch.accepted.clear();
+    for (const SpacedPoint<D>& c : scratch.ordered) {
+      if (scratch.seeds.conflicts(c.x, c.g)) continue;
+      scratch.seeds.insert(c.x, c.g);
+      scratch.accepted.push_back(c);
+    }
+    out.assign(scratch.accepted.begin(), scratch.accepted.end());
+    work.secondsSelect = secondsSince(t2);
+    return work;
+  }
+
+ private:
+  /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
+  /// leaf's box is announced to the seed grid with the range of g of its candidates. Counts the
+  /// candidates per priority bucket on the way (about one bucket per candidate).
+  void drawCandidates(const Tile& tile, double constantG, FilterScratch<D>& scratch) const {
+    const std::size_t most = (tile.leafEnd - tile.leafBegin) * std::size_t(cellsPerLeaf_);
+    scratch.drawn.resize(most);
+    scratch.priority.resize(most);
+    scratch.bucketBits = 1;
+    while (scratch.bucketBits < kPriorityBits && (std::size_t{1} << scratch.bucketBits) < most) ++scratch.bucketBits;
+    const int shift = kPriorityBits - scratch.bucketBits;
+    scratch.bucketStart.assign((std::size_t{1} << scratch.bucketBits) + 1, 0);
+    std::uint32_t* count = scratch.bucketStart.data() + 1;
+    scratch.corners.resize(std::size_t(cellsPerLeaf_));
+    std::size_t n = 0;
+    const auto& leaves = tree_.leaves();
+    for (std::size_t li = tile.leafBegin; li < tile.leafEnd; ++li) {
+      const OctreeLeaf& leaf = leaves[li];
+      const AABB<D> box = tree_.leafBox(leaf);
+      const double cell = (box.hi[0] - box.lo[0]) / oversampling_;
+      const double unit = cell * kAxisUnit;
+      for (int j = 0; j < cellsPerLeaf_; ++j)
+        for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell * cellOffsets_[j][k];
+      const std::uint64_t leafHash =
+          mix64(seedHash_ ^ nodeKey<D>(leaf.level, leaf.code >> (D * (kMaxTreeLevel - leaf.level))));
+      // Where the field's bounds are tight over the leaf (a constant term decides the min), g
+      // is known without evaluating it at each candidate.
+      double leafG = constantG;
+      if (leafG == 0) {
+        const Interval b = field_.bounds(box);
+        if (b.lo == b.hi) leafG = scale_ * b.lo;
+      }
+      const std::size_t first = n;
+      double gLo = leafG, gHi = leafG;
+      for (int j = 0; j < cellsPerLeaf_; ++j) {
+        // One hash: the D coordinates in the cell (kBitsPerAxis each) and the priority (the
+        // top 16 bits).
+        const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
+        Vec<D> x;
+        for (int k = 0; k < D; ++k)
+          x[k] = scratch.corners[j][k] + unit * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
+        if (!leaf.inside && !domain_.contains(x)) continue;
+        double gx = leafG;
+        if (leafG == 0) {
+          gx = scale_ * field_.value(x);
+          gLo = n == first ? gx : std::min(gLo, gx);
+          gHi = std::max(gHi, gx);
+        }
+        const std::uint32_t priority = std::uint32_t(h >> 48);
+        scratch.drawn[n] = {x, gx};
+        scratch.priority[n] = priority;
+        ++count[priority >> shift];
+        ++n;
+      }
+      if (n > first) scratch.seeds.announce(box, gLo, gHi, n - first);
+    }
+    scratch.drawn.resize(n);
+    scratch.priority.resize(n);
+  }
+
+  /// The candidates in priority order: a counting sort on the priorities, ties in generation
+  /// order (a random order fixed by the seed; a tile rarely has more than 2^16 candidates).
+  static void orderCandidates(FilterScratch<D>& scratch) {
+    auto& start = scratch.bucketStart;
+    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    const int shift = kPriorityBits - scratch.bucketBits;
+    const std::size_t n = scratch.drawn.size();
+    scratch.ordered.resize(n);
+    for (std::size_t i = 0; i < n; ++i) scratch.ordered[start[scratch.priority[i] >> shift]++] = scratch.drawn[i];
+  }
+
+  /// The fixed seeds of the tile and its neighbours, and the seeds of its neighbours of lower
+  /// colour, that lie in halo.
+  void gatherHalo(const Tile& tile, const AABB<D>& halo, const std::vector<TileSeeds<D>>& done,
+                  std::vector<SpacedPoint<D>>& out) const {
+    out.clear();
+    const ICoord<D> tc = mortonDecode<D>(tile.code);
+    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
+      ICoord<D> n = tc;
+      bool valid = true, self = true;
+      for (int k = 0, o = offset; k < D; ++k, o /= 3) {
+        const long v = long(tc[k]) + (o % 3) - 1;
+        valid = valid && v >= 0 && v < (long(1) << tileLevel_);
+        self = self && (o % 3) == 1;
+        n[k] = std::uint32_t(v);
+      }
+      if (!valid) continue;
+      const std::uint64_t code = mortonEncode<D>(n);
+      for (auto it = std::lower_bound(fixedByTile_.begin(), fixedByTile_.end(), std::make_pair(code, 0u));
+           it != fixedByTile_.end() && it->first == code; ++it)
+        if (halo.contains(fixed_.points[it->second])) out.push_back({fixed_.points[it->second], fixed_.spacing[it->second]});
+      if (self) continue;
+      const long nt = findTile(code);
+      if (nt < 0 || tiles_[nt].colour > tile.colour) continue;
+      for (const SpacedPoint<D>& s : done[nt])
+        if (halo.contains(s.x)) out.push_back(s);
+    }
+  }
+
+  long findTile(std::uint64_t code) const {
+    auto it = std::lower_bound(tiles_.begin(), tiles_.end(), code, [](const Tile& t, std::uint64_t c) { return t.code < c; });
+    return it != tiles_.end() && it->code == code ? long(it - tiles_.begin()) : -1;
+  }
+  /// The tile holding x (also tiles without leaves; points outside the root go to its border).
+  std::uint64_t tileOf(const Vec<D>& x) const {
+    const double side = tree_.side(tileLevel_);
+    const long last = (long(1) << tileLevel_) - 1;
+    ICoord<D> c;
+    for (int k = 0; k < D; ++k)
+      c[k] = std::uint32_t(std::clamp(long(std::floor((x[k] - tree_.rootLo()[k]) / side)), 0L, last));
+    return mortonEncode<D>(c);
+  }
+
+  static constexpr int kPriorityBits = 16;
+  static constexpr int kBitsPerAxis = (64 - kPriorityBits) / D;
+  static constexpr double kAxisUnit = 1.0 / double(std::uint64_t{1} << kBitsPerAxis);
+  static constexpr std::uint64_t kAxisMask = (std::uint64_t{1} << kBitsPerAxis) - 1;
+
+  const BalancedOctree<D>& tree_;
+  const CsgDomain<D>& domain_;
+  const SpacingField<D>& field_;
+  double scale_;
+  int oversampling_;
+  int cellsPerLeaf_ = 1;
+  std::uint64_t seedHash_;
+  const FixedSeeds<D>& fixed_;
+  int tileLevel_;
+  std::vector<Tile> tiles_;
+  std::vector<std::array<double, D>> cellOffsets_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
+};
 
 }  // namespace
 
@@ -81,10 +311,7 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
     if (options.progress) options.progress(phase, f);
   };
 
-  const double atLeast = estimatePointsLowerBound(domain, field, scale);
-  if (atLeast > double(options.maxPoints))
-    throw LimitError("the spacing needs at least about " + formatCount(atLeast) + " points, more than the limit " +
-                     formatCount(double(options.maxPoints)) + "; coarsen the spacing or raise the point limit");
+  refuseAbovePointLimit(domain, field, scale, options.maxPoints);
 
   // 1. The balanced tree approximating g.
   auto t0 = std::chrono::steady_clock::now();
@@ -95,13 +322,14 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   // Measured: under one leaf per point at L = 2 (about 28 candidates per point); 4 leaves per
   // point is far above what any spacing produces, so this refuses only oversized requests.
   treeOptions.maxLeaves = options.maxPoints * 4;
-  const BalancedOctree<D> tree(
-      domain, [&](const AABB<D>& box) { return scale * field.bounds(box).lo; }, treeOptions);
-  const auto& leaves = tree.leaves();
+  // Held so that its leaves are freed before the seeds are merged (the peak memory).
+  std::optional<BalancedOctree<D>> tree;
+  tree.emplace(domain, field, scale, treeOptions);
+  const auto& leaves = tree->leaves();
   stats.octreeLeaves = leaves.size();
-  stats.balanceSplits = tree.balanceSplits();
-  stats.unresolvedLeaves = tree.unresolvedLeaves();
-  stats.octreeDepth = tree.depth();
+  stats.balanceSplits = tree->balanceSplits();
+  stats.unresolvedLeaves = tree->unresolvedLeaves();
+  stats.octreeDepth = tree->depth();
   stats.candidatesGenerated = std::uint64_t(cellsPerLeaf) * leaves.size();
   stats.secondsOctree = secondsSince(t0);
   if (leaves.empty()) {
@@ -114,165 +342,81 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   // 2. Tiles: nodes of one level, no smaller than the largest g (so that same-colour tiles, one
   // tile apart, cannot conflict) and no smaller than any leaf (so a leaf lies in one tile).
   t0 = std::chrono::steady_clock::now();
-  const AABB<D> rootBox = tree.nodeBox(0, ICoord<D>{});
+  const AABB<D> rootBox = tree->nodeBox(0, ICoord<D>{});
   const double gMax = scale * field.bounds(rootBox).hi;
   stats.maxSpacing = gMax;
   int tileLevel = 0;
-  while (tileLevel < kMaxTreeLevel && tree.side(tileLevel + 1) >= gMax) ++tileLevel;
+  while (tileLevel < kMaxTreeLevel && tree->side(tileLevel + 1) >= gMax) ++tileLevel;
   int minLeafLevel = kMaxTreeLevel;
   for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
   tileLevel = std::min(tileLevel, minLeafLevel);
-  // Enough leaves per tile that the halo exchange stays a small share of the work, and enough
-  // tiles that every colour keeps the workers busy (this never depends on the thread count).
-  const double targetTiles = std::max(64.0, double(leaves.size()) / 1024.0);
+  // About 4096 candidates per tile: a tile's candidates and seed grid then stay in the L2 cache
+  // (measured: 1.07x faster than 32768, 1.13x than 512; the halo exchange stays cheap), and
+  // enough tiles that every colour keeps the workers busy (never depending on the thread count).
+  const double targetTiles = std::max(64.0, double(leaves.size()) * cellsPerLeaf / 4096.0);
   tileLevel = std::min(tileLevel, int(std::floor(std::log2(targetTiles) / D)));
   stats.tileLevel = tileLevel;
 
-  std::vector<Tile<D>> tiles;
-  const int tileShift = D * (kMaxTreeLevel - tileLevel);
-  for (std::size_t i = 0; i < leaves.size(); ++i) {
-    const std::uint64_t code = leaves[i].code >> tileShift;
-    if (tiles.empty() || tiles.back().code != code) {
-      if (!tiles.empty()) tiles.back().leafEnd = i;
-      tiles.push_back({code, i, i, {}, {}});
-    }
-  }
-  tiles.back().leafEnd = leaves.size();
+  const TileFilter<D> filter(*tree, domain, field, scale, L, options.seed, fixed, tileLevel);
+  const std::vector<Tile>& tiles = filter.tiles();
   stats.tiles = tiles.size();
-  auto findTile = [&](std::uint64_t code) -> long {
-    auto it = std::lower_bound(tiles.begin(), tiles.end(), code,
-                               [](const Tile<D>& t, std::uint64_t c) { return t.code < c; });
-    return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
-  };
-
-  // The fixed seeds by tile (also tiles without leaves: their seeds still repel neighbours).
-  auto tileOf = [&](const Vec<D>& x) {
-    const double side = tree.side(tileLevel);
-    const long last = (long(1) << tileLevel) - 1;
-    ICoord<D> c;
-    for (int i = 0; i < D; ++i)
-      c[i] = std::uint32_t(std::clamp(long(std::floor((x[i] - tree.rootLo()[i]) / side)), 0L, last));
-    return mortonEncode<D>(c);
-  };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile(fixed.points.size());
-  for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile[i] = {tileOf(fixed.points[i]), i};
-  std::sort(fixedByTile.begin(), fixedByTile.end());
-
   constexpr int kColours = 1 << D;
   std::array<std::vector<std::size_t>, kColours> byColour;
-  for (std::size_t t = 0; t < tiles.size(); ++t) {
-    const ICoord<D> c = mortonDecode<D>(tiles[t].code);
-    int colour = 0;
-    for (int i = 0; i < D; ++i) colour |= int(c[i] & 1) << i;
-    byColour[colour].push_back(t);
-  }
+  for (std::size_t t = 0; t < tiles.size(); ++t) byColour[tiles[t].colour].push_back(t);
 
-  const std::uint64_t seedHash = mix64(options.seed);
-  std::vector<std::uint64_t> candidatesPerTile(tiles.size(), 0);
-
-  auto filterTile = [&](std::size_t t) {
-    Tile<D>& tile = tiles[t];
-    // Oversampling: one uniform candidate per stratified cell, kept if inside the domain.
-    std::vector<Candidate> candidates;
-    std::vector<Vec<D>> positions;
-    candidates.reserve((tile.leafEnd - tile.leafBegin) * cellsPerLeaf);
-    positions.reserve(candidates.capacity());
-    for (std::size_t li = tile.leafBegin; li < tile.leafEnd; ++li) {
-      const OctreeLeaf& leaf = leaves[li];
-      const AABB<D> box = tree.leafBox(leaf);
-      const double cell = (box.hi[0] - box.lo[0]) / L;
-      const std::uint64_t leafHash = mix64(seedHash ^ nodeKey<D>(leaf.level, leaf.code >> (D * (kMaxTreeLevel - leaf.level))));
-      for (int j = 0; j < cellsPerLeaf; ++j) {
-        std::uint64_t h = mix64(leafHash + std::uint64_t(j));
-        Vec<D> x;
-        for (int i = 0, rest = j; i < D; ++i, rest /= L) {
-          h = mix64(h);
-          x[i] = box.lo[i] + cell * ((rest % L) + unitInterval(h));
-        }
-        if (!leaf.inside && !domain.contains(x)) continue;
-        candidates.push_back({mix64(h ^ 0x5bd1e995u), scale * field.value(x)});
-        positions.push_back(x);
-      }
-    }
-    candidatesPerTile[t] = candidates.size();
-    // Priority order: the top 40 bits of the candidate's hash, ties broken by generation order
-    // (both fixed by the seed), packed into one integer so that the sort moves 8 bytes.
-    if (candidates.size() >= (std::size_t{1} << 24))
-      throw LimitError("a filter tile holds " + std::to_string(candidates.size()) +
-                       " candidates, more than 2^24; the spacing varies too much for one tile");
-    std::vector<std::uint64_t> order(candidates.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = (candidates[i].priority & ~std::uint64_t{0xffffff}) | i;
-    std::sort(order.begin(), order.end());
-
-    // Seeds of the already filtered neighbour tiles within gMax of this tile.
-    LocalSeedIndex<D> index(tree.rootLo(), tree.rootSide());
-    const ICoord<D> tc = mortonDecode<D>(tile.code);
-    const AABB<D> halo = tree.nodeBox(tileLevel, tc).expanded(gMax);
-    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
-      ICoord<D> n = tc;
-      bool valid = true, self = true;
-      for (int i = 0, o = offset; i < D; ++i, o /= 3) {
-        const long v = long(tc[i]) + (o % 3) - 1;
-        valid = valid && v >= 0 && v < (long(1) << tileLevel);
-        self = self && (o % 3) == 1;
-        n[i] = std::uint32_t(v);
-      }
-      if (!valid) continue;
-      const std::uint64_t code = mortonEncode<D>(n);
-      for (auto it = std::lower_bound(fixedByTile.begin(), fixedByTile.end(), std::make_pair(code, 0u));
-           it != fixedByTile.end() && it->first == code; ++it)
-        if (halo.contains(fixed.points[it->second])) index.insert(fixed.points[it->second], fixed.spacing[it->second]);
-      const long nt = self ? -1 : findTile(code);
-      if (nt < 0) continue;
-      const Tile<D>& other = tiles[nt];
-      for (std::size_t s = 0; s < other.seeds.size(); ++s)
-        if (halo.contains(other.seeds[s])) index.insert(other.seeds[s], other.spacing[s]);
-    }
-
-    // Greedy maximal independent set in priority order.
-    for (std::uint64_t key : order) {
-      const std::size_t k = key & 0xffffff;
-      const Vec<D>& p = positions[k];
-      const double g = candidates[k].g;
-      if (index.conflicts(p, g)) continue;
-      index.insert(p, g);
-      tile.seeds.push_back(p);
-      tile.spacing.push_back(g);
-    }
-  };
-
+  std::vector<TileSeeds<D>> seeds(tiles.size());
+  std::vector<TileWork> work(tiles.size());
+  tbb::enumerable_thread_specific<FilterScratch<D>> scratch;
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   std::size_t done = 0;
   for (int colour = 0; colour < kColours; ++colour) {
     report("filter", double(done) / double(tiles.size()));
     const auto& list = byColour[colour];
     arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) { filterTile(list[i]); },
-                        tbb::simple_partitioner());
+      tbb::parallel_for(
+          std::size_t{0}, list.size(),
+          [&](std::size_t i) { work[list[i]] = filter.filter(list[i], seeds, scratch.local(), seeds[list[i]]); },
+          tbb::simple_partitioner());
     });
     done += list.size();
   }
   report("filter", 1);
-
-  std::size_t total = 0;
-  for (std::size_t t = 0; t < tiles.size(); ++t) {
-    total += tiles[t].seeds.size();
-    stats.candidates += candidatesPerTile[t];
+  scratch.clear();
+  tree.reset();
+  for (const TileWork& w : work) {
+    stats.candidates += w.candidates;
+    stats.haloSeeds += w.haloSeeds;
+    stats.cpuSecondsCandidates += w.secondsCandidates;
+    stats.cpuSecondsHalo += w.secondsHalo;
+    stats.cpuSecondsSelect += w.secondsSelect;
   }
-  stats.fixedPoints = fixed.points.size();
-  total += fixed.points.size();
+  stats.secondsFilter = secondsSince(t0);
+
+  // 3. One result: the fixed seeds, then the tiles' in tile order, copied in parallel.
+  t0 = std::chrono::steady_clock::now();
+  std::vector<std::size_t> offset(tiles.size() + 1, fixed.points.size());
+  for (std::size_t t = 0; t < tiles.size(); ++t) offset[t + 1] = offset[t] + seeds[t].size();
+  const std::size_t total = offset.back();
   result.points.reserve(total);
   result.spacing.reserve(total);
-  result.points = fixed.points;
-  result.spacing = fixed.spacing;
-  for (auto& tile : tiles) {
-    result.points.insert(result.points.end(), tile.seeds.begin(), tile.seeds.end());
-    result.spacing.insert(result.spacing.end(), tile.spacing.begin(), tile.spacing.end());
-    std::vector<Vec<D>>().swap(tile.seeds);
-    std::vector<double>().swap(tile.spacing);
-  }
+  adviseHugePages(result.points.data(), total * sizeof(Vec<D>));
+  adviseHugePages(result.spacing.data(), total * sizeof(double));
+  result.points.resize(total);
+  result.spacing.resize(total);
+  std::copy(fixed.points.begin(), fixed.points.end(), result.points.begin());
+  std::copy(fixed.spacing.begin(), fixed.spacing.end(), result.spacing.begin());
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t t) {
+      for (std::size_t i = 0; i < seeds[t].size(); ++i) {
+        result.points[offset[t] + i] = seeds[t][i].x;
+        result.spacing[offset[t] + i] = seeds[t][i].g;
+      }
+      TileSeeds<D>().swap(seeds[t]);
+    });
+  });
+  stats.fixedPoints = fixed.points.size();
   stats.points = total;
-  stats.secondsFilter = secondsSince(t0);
+  stats.secondsMerge = secondsSince(t0);
   return result;
 }
 

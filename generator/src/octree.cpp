@@ -1,17 +1,131 @@
 #include "wellspaced/generator/octree.h"
 
+#include <sys/mman.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <string>
-#include <unordered_set>
 
+#include "flat_hash_map.h"
 #include "format_count.h"
 #include "wellspaced/errors.h"
 
 namespace wellspaced {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// A split node of the tree under construction; the nodes of one level are kept sorted by code.
+struct SplitNode {
+  std::uint64_t code = 0;         ///< Morton code at its level
+  std::uint16_t childClasses = 0; ///< BoxClass of child c in bits 2c, 2c + 1
+  /// The evaluated node (this one or an ancestor) whose bounds decided this split: every node
+  /// that is not Outside at the levels blockLevel + 1 ... forcedUntil - 1 below it is split.
+  std::uint8_t blockLevel = 0;
+  std::uint8_t forcedUntil = 0;
+  bool leavesProven = false;      ///< and the nodes at forcedUntil below it are leaves
+  bool inside = false;            ///< class Inside (its children inherit it)
+  /// The parent's blockLevel: the nodes of the parent's level inside the ancestor at this level
+  /// are all split (or Outside), so the balance need not look them up. Own level: none.
+  std::uint8_t coverLevel = 0;
+};
+
+constexpr std::size_t kGrain = 1024;  ///< nodes per parallel chunk (fixed: results never depend on threads)
+
+BoxClass childClass(const SplitNode& n, int child) { return BoxClass((n.childClasses >> (2 * child)) & 3u); }
+
+template <int D>
+int keptChildren(const SplitNode& n) {
+  int count = 0;
+  for (int c = 0; c < (1 << D); ++c) count += childClass(n, c) != BoxClass::Outside;
+  return count;
+}
+
+/// Room for n elements; large buffers are advised onto 2 MiB pages. Measured on the shared
+/// 2-core VM: allocating and first touching 32 MiB on 4 KiB pages takes 0.25 s (a page fault
+/// each), on 2 MiB pages 0.03 s.
+template <class T>
+void reserveLarge(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{1} << 21;
+  const std::size_t bytes = n * sizeof(T);
+  if (bytes < 4 * kHugePage) return;
+  const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(v.data()) + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(kHugePage - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+}
+
+/// Runs produce(begin, end, out) over fixed chunks of [0, n) in parallel and returns the chunks'
+/// outputs concatenated in chunk order.
+template <class T, class Produce>
+std::vector<T> parallelConcat(tbb::task_arena& arena, std::size_t n, const Produce& produce) {
+  const std::size_t chunks = (n + kGrain - 1) / kGrain;
+  std::vector<std::vector<T>> parts(chunks);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+      produce(c * kGrain, std::min(n, (c + 1) * kGrain), parts[c]);
+    });
+  });
+  std::size_t total = 0;
+  for (const auto& p : parts) total += p.size();
+  std::vector<T> out;
+  out.reserve(total);
+  for (auto& p : parts) {
+    out.insert(out.end(), p.begin(), p.end());
+    std::vector<T>().swap(p);
+  }
+  return out;
+}
+
+/// Index of the first node of a sorted level with a code >= `code`.
+std::size_t lowerBound(const std::vector<SplitNode>& level, std::uint64_t code) {
+  return std::size_t(std::lower_bound(level.begin(), level.end(), code,
+                                      [](const SplitNode& n, std::uint64_t c) { return n.code < c; }) -
+                     level.begin());
+}
+
+/// Index of the node with `code` in a sorted level, or -1.
+long findNode(const std::vector<SplitNode>& level, std::uint64_t code) {
+  const std::size_t i = lowerBound(level, code);
+  return i < level.size() && level[i].code == code ? long(i) : -1;
+}
+
+/// The nodes of each level that a build keeps: the whole tree, or for a block the nodes whose
+/// cells at the halo level are within one cell of the block (and their ancestors).
+template <int D>
+struct NodeFilter {
+  bool all = true;
+  int haloLevel = 0;
+  std::array<std::uint32_t, D> lo{}, hi{};  ///< cell range at haloLevel, inclusive
+
+  bool keeps(int level, std::uint64_t code) const {
+    if (all) return true;
+    const ICoord<D> c = mortonDecode<D>(code);
+    for (int i = 0; i < D; ++i) {
+      std::uint64_t first, last;
+      if (level <= haloLevel) {
+        first = std::uint64_t(c[i]) << (haloLevel - level);
+        last = first + (std::uint64_t{1} << (haloLevel - level)) - 1;
+      } else {
+        first = last = c[i] >> (level - haloLevel);
+      }
+      if (last < lo[i] || first > hi[i]) return false;
+    }
+    return true;
+  }
+};
+
+}  // namespace
 
 template <int D>
 AABB<D> BalancedOctree<D>::nodeBox(int level, const ICoord<D>& c) const {
@@ -48,129 +162,418 @@ long BalancedOctree<D>::findLeaf(const Vec<D>& x) const {
 }
 
 template <int D>
+BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                                  const OctreeOptions& options) {
+  build(domain,
+        [&](const AABB<D>& box) {
+          const Interval b = field.bounds(box);
+          return Interval{scale * b.lo, scale * b.hi};
+        },
+        true, options);
+}
+
+template <int D>
 BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& gLowerBound,
                                   const OctreeOptions& options) {
-  const AABB<D> bounds = domain.bounds();
-  rootLo_ = bounds.lo;
-  rootSide_ = bounds.maxExtent();
+  build(domain,
+        [&](const AABB<D>& box) { return Interval{gLowerBound(box), std::numeric_limits<double>::infinity()}; },
+        false, options);
+}
+
+template <int D>
+template <class Bounds>
+void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, bool monotoneBounds,
+                              const OctreeOptions& options) {
   constexpr int kChildren = 1 << D;
-  const double splitFactor = std::sqrt(double(D)) / options.oversampling;
+  const AABB<D> domainBox = domain.bounds();
+  rootLo_ = domainBox.lo;
+  rootSide_ = domainBox.maxExtent();
+  if (domainBox.empty()) return;
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  auto t0 = std::chrono::steady_clock::now();
 
-  // The tree is represented by its internal nodes; every child of an internal node that is not
-  // internal itself is a leaf. Keys: nodeKey(level, morton at that level).
-  std::unordered_set<std::uint64_t> internal;
-  std::vector<std::vector<std::uint64_t>> internalByLevel(kMaxTreeLevel + 1);
-  auto isInternal = [&](int level, std::uint64_t m) { return internal.count(nodeKey<D>(level, m)) != 0; };
-  auto makeInternal = [&](int level, std::uint64_t m) {
-    internal.insert(nodeKey<D>(level, m));
-    internalByLevel[level].push_back(m);
-  };
-  auto classifyNode = [&](int level, std::uint64_t m) {
-    return domain.classify(nodeBox(level, mortonDecode<D>(m)));
+  std::array<double, kMaxTreeLevel + 1> threshold;
+  for (int l = 0; l <= kMaxTreeLevel; ++l) threshold[l] = std::sqrt(double(D)) / options.oversampling * side(l);
+  // The first level below `level` whose threshold an upper bound hi does not exceed: every
+  // descendant above it splits, whatever its own lower bound (which is <= g <= hi).
+  auto firstUnforcedLevel = [&](int level, double hi) {
+    int m = level + 1;
+    while (m < kMaxTreeLevel && threshold[m] > hi) ++m;
+    return m;
   };
 
-  // Top-down, level by level: split while a leaf is too large for g over it.
-  std::vector<std::uint64_t> frontier{0};
-  std::uint64_t leafCount = 0;
-  for (int level = 0; !frontier.empty(); ++level) {
-    std::vector<std::uint8_t> decision(frontier.size());  // 0 leaf, 1 split, 2 too deep
-    const double threshold = splitFactor * side(level);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, frontier.size(), [&](std::size_t i) {
-        const AABB<D> box = nodeBox(level, mortonDecode<D>(frontier[i]));
-        if (domain.classify(box) == BoxClass::Outside) return;
-        if (gLowerBound(box) < threshold) decision[i] = level < kMaxTreeLevel ? 1 : 2;
-      });
-    });
-    // Refuse before allocating the next level.
-    const std::uint64_t splits = std::uint64_t(std::count(decision.begin(), decision.end(), std::uint8_t{1}));
-    const std::uint64_t leavesSoFar = leafCount + frontier.size() - splits;
-    if (leavesSoFar + splits * kChildren > options.maxLeaves)
-      throw LimitError("the spacing needs more than " + formatCount(double(leavesSoFar + splits * kChildren)) +
-                       " octree leaves, more than the limit " + formatCount(double(options.maxLeaves)) +
-                       "; coarsen the spacing or raise the point limit");
-    std::vector<std::uint64_t> next;
-    next.reserve(splits * kChildren);
-    for (std::size_t i = 0; i < frontier.size(); ++i) {
-      if (decision[i] == 2) ++unresolved_;
-      if (decision[i] != 1) {
-        ++leafCount;
-        continue;
-      }
-      makeInternal(level, frontier[i]);
-      for (int c = 0; c < kChildren; ++c) next.push_back(frontier[i] << D | std::uint64_t(c));
-    }
-    depth_ = std::max(depth_, level);
-    frontier.swap(next);
-  }
-
-  // 2:1 balance, from the deepest leaves up. A leaf at level l needs every same-size neighbour
-  // cell to lie in a node of level >= l-1, i.e. the neighbour's grandparent (level l-2) to be
-  // internal; otherwise the deepest existing ancestor's leaf is split down to level l-2.
-  // Splits create leaves at levels < l only, so every leaf is examined at its own level.
-  const std::uint64_t splitsBefore = internal.size();
-  for (int level = depth_; level >= 2; --level) {
-    const std::uint32_t cellsAtLevel = std::uint32_t{1} << level;
-    const auto& parents = internalByLevel[level - 1];
-    for (std::size_t pi = 0; pi < parents.size(); ++pi) {
-      for (int child = 0; child < kChildren; ++child) {
-        const std::uint64_t m = parents[pi] << D | std::uint64_t(child);
-        if (isInternal(level, m) || classifyNode(level, m) == BoxClass::Outside) continue;
-        const ICoord<D> c = mortonDecode<D>(m);
-        const std::uint64_t ownGrandparent = m >> (2 * D);
-        for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
-          ICoord<D> n = c;
-          bool valid = true;
-          for (int i = 0, o = offset; i < D; ++i, o /= 3) {
-            const long v = long(c[i]) + (o % 3) - 1;
-            valid = valid && v >= 0 && v < long(cellsAtLevel);
-            n[i] = std::uint32_t(v);
-          }
-          if (!valid) continue;
-          const std::uint64_t mn = mortonEncode<D>(n);
-          if ((mn >> (2 * D)) == ownGrandparent || isInternal(level - 2, mn >> (2 * D))) continue;
-          int a = level - 3;
-          while (a > 0 && !isInternal(a, mn >> (D * (level - a)))) --a;
-          for (int l = a + 1; l <= level - 2; ++l) {
-            const std::uint64_t node = mn >> (D * (level - l));
-            if (classifyNode(l, node) == BoxClass::Outside) break;
-            makeInternal(l, node);
-          }
-        }
-      }
-    }
-  }
-  balanceSplits_ = (internal.size() - splitsBefore) * (kChildren - 1);
-
-  // Collect the kept leaves in Morton order.
-  if (internal.empty()) {
-    const BoxClass cls = classifyNode(0, 0);
-    if (cls != BoxClass::Outside) leaves_.push_back({0, 0, cls == BoxClass::Inside});
+  // Splits of each level, sorted by code.
+  std::vector<std::vector<SplitNode>> levels(kMaxTreeLevel + 1);
+  const AABB<D> rootBox = nodeBox(0, ICoord<D>{});
+  const BoxClass rootClass = domain.classify(rootBox);
+  ++stats_.classifications;
+  if (rootClass == BoxClass::Outside) return;
+  const Interval rootBounds = bounds(rootBox);
+  ++stats_.boundEvaluations;
+  if (!(rootBounds.lo < threshold[0])) {
+    if (options.blockLevel != 0)
+      throw std::invalid_argument("octree block: expected level 0 (the root is the only leaf), got level " +
+                                  std::to_string(options.blockLevel));
+    leaves_.push_back({0, 0, rootClass == BoxClass::Inside});
+    stats_.leaves = 1;
     return;
   }
-  for (int level = 0; level < kMaxTreeLevel; ++level) {
-    const auto& parents = internalByLevel[level];
-    std::vector<OctreeLeaf> found(parents.size() * kChildren);
-    std::vector<std::uint8_t> keep(found.size(), 0);
+  SplitNode root;
+  root.forcedUntil = std::uint8_t(firstUnforcedLevel(0, rootBounds.hi));
+  root.leavesProven = monotoneBounds && rootBounds.lo >= threshold[root.forcedUntil];
+  root.inside = rootClass == BoxClass::Inside;
+  levels[0].push_back(root);
+  // Every node above this level that is not Outside splits: the balance has nothing to do there.
+  const int coarsestLeafLevel = levels[0][0].forcedUntil;
+  stats_.coarsestLeafLevel = coarsestLeafLevel;
+
+  const int blockLevel = options.blockLevel;
+  if (blockLevel < 0 || blockLevel > coarsestLeafLevel ||
+      options.blockCode >> (D * blockLevel) != 0)
+    throw std::invalid_argument("octree block: expected a level in [0, " + std::to_string(coarsestLeafLevel) +
+                                "] and a code below 2^(" + std::to_string(D) + " * level), got level " +
+                                std::to_string(blockLevel) + ", code " + std::to_string(options.blockCode));
+  // A block's leaves follow from the split nodes whose cells at the coarsest leaf level are within
+  // one cell of the block (see the proof at the leaves below).
+  NodeFilter<D> filter;
+  if (blockLevel > 0) {
+    filter.all = false;
+    filter.haloLevel = coarsestLeafLevel;
+    const ICoord<D> b = mortonDecode<D>(options.blockCode);
+    const int shift = coarsestLeafLevel - blockLevel;
+    const std::int64_t lastCell = (std::int64_t{1} << coarsestLeafLevel) - 1;
+    for (int i = 0; i < D; ++i) {
+      filter.lo[i] = std::uint32_t(std::max<std::int64_t>(0, (std::int64_t(b[i]) << shift) - 1));
+      filter.hi[i] = std::uint32_t(std::min<std::int64_t>(lastCell, (std::int64_t(b[i] + 1) << shift)));
+    }
+  }
+
+  // 1. The split rule, level by level: the children of each level's splits are classified, and
+  // evaluated unless an ancestor's bounds decided them. Two passes over fixed chunks of the
+  // parents: decide (one byte per child), then write the splits at their final places.
+  constexpr std::uint8_t kSplit = 0x80, kEvaluated = 0x40, kProven = 0x20, kUntil = 0x1f;
+  std::atomic<std::uint64_t> keptLeaves{0}, unresolved{0}, evaluations{0}, forced{0}, classifications{0};
+  int deepest = 0;
+  for (int level = 0; level < kMaxTreeLevel && !levels[level].empty(); ++level) {
+    deepest = level;
+    const int child = level + 1;
+    auto& parents = levels[level];
+    const std::size_t chunks = (parents.size() + kGrain - 1) / kGrain;
+    std::vector<std::uint8_t> decisions;
+    reserveLarge(decisions, parents.size() * kChildren);
+    decisions.resize(parents.size() * kChildren);
+    std::vector<std::size_t> chunkStart(chunks + 1, 0);
     arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, parents.size(), [&](std::size_t pi) {
-        for (int child = 0; child < kChildren; ++child) {
-          const std::uint64_t m = parents[pi] << D | std::uint64_t(child);
-          if (isInternal(level + 1, m)) continue;
-          const BoxClass cls = classifyNode(level + 1, m);
-          if (cls == BoxClass::Outside) continue;
-          const std::size_t k = pi * kChildren + child;
-          found[k] = {m << (D * (kMaxTreeLevel - level - 1)), std::uint8_t(level + 1), cls == BoxClass::Inside};
-          keep[k] = 1;
+      tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t chunk) {
+        std::uint64_t leavesHere = 0, unresolvedHere = 0, evaluationsHere = 0, forcedHere = 0, classifiedHere = 0;
+        std::size_t splitsHere = 0;
+        for (std::size_t i = chunk * kGrain, end = std::min(parents.size(), i + kGrain); i < end; ++i) {
+          SplitNode& n = parents[i];
+          std::uint8_t* decision = &decisions[i * kChildren];
+          std::uint16_t classes = 0;
+          for (int c = 0; c < kChildren; ++c) {
+            const std::uint64_t code = n.code << D | std::uint64_t(c);
+            BoxClass cls = BoxClass::Inside;
+            AABB<D> box;
+            if (!n.inside) {
+              box = nodeBox(child, mortonDecode<D>(code));
+              cls = domain.classify(box);
+              ++classifiedHere;
+            }
+            classes |= std::uint16_t(unsigned(cls) << (2 * c));
+            if (cls == BoxClass::Outside || !filter.keeps(child, code)) continue;
+            if (n.forcedUntil > child) {
+              decision[c] = kSplit | (n.leavesProven ? kProven : 0) | n.forcedUntil;
+              ++forcedHere;
+              continue;
+            }
+            if (n.forcedUntil == child && n.leavesProven) {
+              ++leavesHere;
+              continue;
+            }
+            if (n.inside) box = nodeBox(child, mortonDecode<D>(code));
+            const Interval b = bounds(box);
+            ++evaluationsHere;
+            if (!(b.lo < threshold[child])) {
+              ++leavesHere;
+            } else if (child == kMaxTreeLevel) {
+              ++leavesHere;
+              ++unresolvedHere;
+            } else {
+              const int until = firstUnforcedLevel(child, b.hi);
+              const bool proven = monotoneBounds && b.lo >= threshold[until];
+              decision[c] = kSplit | kEvaluated | (proven ? kProven : 0) | std::uint8_t(until);
+            }
+          }
+          n.childClasses = classes;
+          for (int c = 0; c < kChildren; ++c) splitsHere += decision[c] >> 7;
+        }
+        chunkStart[chunk + 1] = splitsHere;
+        keptLeaves += leavesHere;
+        unresolved += unresolvedHere;
+        evaluations += evaluationsHere;
+        forced += forcedHere;
+        classifications += classifiedHere;
+      });
+    });
+    for (std::size_t c = 0; c < chunks; ++c) chunkStart[c + 1] += chunkStart[c];
+    // Refuse before the next level is allocated.
+    const std::uint64_t atLeast = keptLeaves + std::uint64_t(chunkStart[chunks]) * kChildren;
+    if (atLeast > options.maxLeaves)
+      throw LimitError("the spacing needs more than " + formatCount(double(atLeast)) +
+                       " octree leaves, more than the limit " + formatCount(double(options.maxLeaves)) +
+                       "; coarsen the spacing or raise the point limit");
+    auto& next = levels[child];
+    reserveLarge(next, chunkStart[chunks]);
+    next.resize(chunkStart[chunks]);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t chunk) {
+        SplitNode* out = next.data() + chunkStart[chunk];
+        for (std::size_t i = chunk * kGrain, end = std::min(parents.size(), i + kGrain); i < end; ++i) {
+          const SplitNode& n = parents[i];
+          for (int c = 0; c < kChildren; ++c) {
+            const std::uint8_t d = decisions[i * kChildren + c];
+            if (!(d & kSplit)) continue;
+            out->code = n.code << D | std::uint64_t(c);
+            out->blockLevel = d & kEvaluated ? std::uint8_t(child) : n.blockLevel;
+            out->forcedUntil = d & kUntil;
+            out->leavesProven = d & kProven;
+            out->inside = childClass(n, c) == BoxClass::Inside;
+            out->coverLevel = n.blockLevel;
+            ++out;
+          }
         }
       });
     });
-    for (std::size_t k = 0; k < found.size(); ++k)
-      if (keep[k]) leaves_.push_back(found[k]);
   }
-  std::sort(leaves_.begin(), leaves_.end(),
-            [](const OctreeLeaf& a, const OctreeLeaf& b) { return a.code < b.code; });
+  stats_.unresolvedLeaves = unresolved;
+  stats_.boundEvaluations += evaluations;
+  stats_.forcedSplits = forced;
+  stats_.secondsSplit = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+
+  // 2. The 2:1 balance, from the deepest splits up: the splits of a level are final once the
+  // level below has been processed (only it adds to them). Requirements at levels above the
+  // coarsest leaf level hold already, and so do those inside the forced block of the parent.
+  // The table: children on the sides of the parent given by the axes in `axes`, toward which a
+  // child with index b steps out of its own parent.
+  std::array<std::array<std::uint16_t, kChildren>, kChildren> sameSide{};
+  for (int b = 0; b < kChildren; ++b)
+    for (int axes = 0; axes < kChildren; ++axes)
+      for (int a = 0; a < kChildren; ++a)
+        if (((a ^ b) & axes) == 0) sameSide[b][axes] |= std::uint16_t(1u << a);
+  // Class of the node (level, code) from the deepest existing ancestor down (that ancestor's
+  // children's classes are known; below it, classification as the split rule would have done).
+  auto hierarchicalClass = [&](int level, std::uint64_t code) {
+    int a = level - 1;
+    long index = -1;
+    for (; a >= 0 && (index = findNode(levels[a], code >> (D * (level - a)))) < 0; --a) {
+    }
+    BoxClass cls = childClass(levels[a][index], int((code >> (D * (level - a - 1))) & (kChildren - 1)));
+    for (int l = a + 2; l <= level && cls == BoxClass::Boundary; ++l) {
+      cls = domain.classify(nodeBox(l, mortonDecode<D>(code >> (D * (level - l)))));
+      ++classifications;
+    }
+    return cls;
+  };
+  for (int level = deepest; level > coarsestLeafLevel && level >= 1; --level) {
+    const int up = level - 1;
+    auto& upper = levels[up];
+    const auto& lower = levels[level];
+    FlatHashMap present(upper.size());
+    for (const SplitNode& n : upper) present.put(nodeKey<D>(up, n.code), 0);
+    const std::uint32_t cellsUp = std::uint32_t{1} << up;
+    std::vector<std::uint64_t> missing = parallelConcat<std::uint64_t>(
+        arena, lower.size(), [&](std::size_t begin, std::size_t end, std::vector<std::uint64_t>& out) {
+          for (std::size_t i = begin; i < end; ++i) {
+            const SplitNode& n = lower[i];
+            const std::uint64_t parent = n.code >> D;
+            unsigned kept = 0;
+            for (int c = 0; c < kChildren; ++c) kept |= unsigned(childClass(n, c) != BoxClass::Outside) << c;
+            if (kept == 0) continue;
+            const int b = int(n.code & (kChildren - 1));
+            const ICoord<D> pc = mortonDecode<D>(parent);
+            for (int axes = 1; axes < kChildren; ++axes) {
+              if ((kept & sameSide[b][axes]) == 0) continue;
+              ICoord<D> p = pc;
+              bool valid = true;
+              for (int k = 0; k < D; ++k) {
+                if (!(axes >> k & 1)) continue;
+                if (b >> k & 1) {
+                  valid = valid && pc[k] + 1 < cellsUp;
+                  p[k] = pc[k] + 1;
+                } else {
+                  valid = valid && pc[k] > 0;
+                  p[k] = pc[k] - 1;
+                }
+              }
+              if (!valid) continue;
+              const std::uint64_t code = mortonEncode<D>(p);
+              const int cover = n.coverLevel;
+              if (cover <= up && (code >> (D * (up - cover))) == (n.code >> (D * (level - cover)))) continue;
+              if (!present.contains(nodeKey<D>(up, code))) out.push_back(code);
+            }
+          }
+        });
+    if (missing.empty()) continue;
+    std::sort(missing.begin(), missing.end());
+    missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+    std::vector<SplitNode> added;
+    for (std::uint64_t code : missing) {
+      const BoxClass cls = hierarchicalClass(up, code);
+      if (cls == BoxClass::Outside) continue;
+      SplitNode n;
+      n.code = code;
+      n.inside = cls == BoxClass::Inside;
+      n.blockLevel = n.forcedUntil = n.coverLevel = std::uint8_t(up);
+      for (int c = 0; c < kChildren; ++c) {
+        BoxClass childCls = BoxClass::Inside;
+        if (!n.inside) {
+          childCls = domain.classify(nodeBox(level, mortonDecode<D>(code << D | std::uint64_t(c))));
+          ++classifications;
+        }
+        n.childClasses |= std::uint16_t(unsigned(childCls) << (2 * c));
+      }
+      added.push_back(n);
+    }
+    stats_.balanceNodes += added.size();
+    const std::size_t before = upper.size();
+    upper.insert(upper.end(), added.begin(), added.end());
+    std::inplace_merge(upper.begin(), upper.begin() + long(before), upper.end(),
+                       [](const SplitNode& a, const SplitNode& b) { return a.code < b.code; });
+  }
+  stats_.balanceSplits = stats_.balanceNodes * (kChildren - 1);
+  stats_.classifications += classifications;
+  stats_.secondsBalance = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+
+  // 3. The leaves in Morton order: a depth-first walk over the sorted levels, whose cursors
+  // advance in step (a level's splits are met in code order). The walk is cut at a level with
+  // enough splits into subtrees that are counted, then written, in parallel.
+  //
+  // Why a block's leaves are the global tree's leaves inside it. Let h = coarsestLeafLevel >= the
+  // block's level t. (i) Split-rule nodes are decided from their own ancestors only, so the
+  // filtered split nodes are exactly the global ones that pass the filter (it keeps ancestors).
+  // (ii) Each balance rule steps from a split node n at level k to a node adjacent to or equal to
+  // parent(n); by induction a node derived from a split-rule node n0 is, at every level j, within
+  // one cell (face, edge or corner neighbour, or equal) of anc_j(n0): the parent of a cell within
+  // two cells of c is within one cell of parent(c). (iii) So a split node Y inside the block at a
+  // level j >= h follows from an n0 whose level-h ancestor is within one cell of anc_h(Y), i.e.
+  // of the block: n0 passed the filter, and the block build derives Y too (it skips only
+  // requirements that are split-rule nodes, whose consequences follow from them as origins);
+  // it derives nothing the global build does not (the rules are monotone). (iv) Above h every
+  // node that is not Outside splits in both builds, so with t <= h the block and its parent are
+  // split or Outside alike, and the children of the splits inside the block are the same leaves.
+  struct Item {
+    int level;            ///< a leaf at this level, or the root of a subtree at the cut
+    std::uint64_t code;
+    long subtree = -1;    ///< index in levels[cut]
+    bool inside = false;
+  };
+  // Walk over the split nodes from (level, index) down, calling leaf(level, code, inside) for each
+  // leaf and, at cut, subtree(index) instead of descending.
+  std::array<std::size_t, kMaxTreeLevel + 2> cursor{};
+  auto walk = [&](auto&& self, int level, std::size_t index, int cut, auto& leaf, auto& subtree,
+                  std::array<std::size_t, kMaxTreeLevel + 2>& at) -> void {
+    const SplitNode& n = levels[level][index];
+    const auto& next = levels[level + 1];
+    for (int c = 0; c < kChildren; ++c) {
+      const std::uint64_t code = n.code << D | std::uint64_t(c);
+      if (at[level + 1] < next.size() && next[at[level + 1]].code == code) {
+        const std::size_t i = at[level + 1]++;
+        if (level + 1 == cut)
+          subtree(i);
+        else
+          self(self, level + 1, i, cut, leaf, subtree, at);
+        continue;
+      }
+      const BoxClass cls = childClass(n, c);
+      if (cls != BoxClass::Outside) leaf(level + 1, code, cls == BoxClass::Inside);
+    }
+  };
+
+  // The block (the root for a whole tree): a split node, a leaf, or nothing.
+  std::vector<Item> items;
+  const std::uint64_t blockCode = options.blockCode;
+  const long blockIndex = findNode(levels[blockLevel], blockCode);
+  if (blockIndex < 0) {
+    const long parent = blockLevel > 0 ? findNode(levels[blockLevel - 1], blockCode >> D) : -1;
+    if (parent >= 0) {
+      const BoxClass cls = childClass(levels[blockLevel - 1][parent], int(blockCode & (kChildren - 1)));
+      if (cls != BoxClass::Outside) items.push_back({blockLevel, blockCode, -1, cls == BoxClass::Inside});
+    }
+  } else {
+    // Cut where the subtrees are many enough to share out (the tree alone decides where).
+    int cut = blockLevel;
+    while (cut < deepest && levels[cut].size() < 4 * kGrain) ++cut;
+    for (int l = blockLevel + 1; l <= deepest; ++l)
+      cursor[l] = lowerBound(levels[l], blockCode << (D * (l - blockLevel)));
+    if (cut == blockLevel) {
+      items.push_back({blockLevel, blockCode, blockIndex, false});
+    } else {
+      auto leaf = [&](int level, std::uint64_t code, bool inside) { items.push_back({level, code, -1, inside}); };
+      auto subtree = [&](std::size_t i) { items.push_back({cut, levels[cut][i].code, long(i), false}); };
+      walk(walk, blockLevel, std::size_t(blockIndex), cut, leaf, subtree, cursor);
+    }
+  }
+
+  // Count each item's leaves: in a subtree, every split node has its kept children as leaves
+  // except those that are split themselves (all but the subtree's root).
+  std::vector<std::uint64_t> offset(items.size() + 1, 0);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t k) {
+      const Item& item = items[k];
+      if (item.subtree < 0) {
+        offset[k + 1] = 1;
+        return;
+      }
+      std::uint64_t count = 1;
+      for (int l = item.level; l <= deepest; ++l) {
+        const int shift = D * (l - item.level);
+        const std::size_t first = lowerBound(levels[l], item.code << shift);
+        const std::size_t last = lowerBound(levels[l], (item.code + 1) << shift);
+        for (std::size_t i = first; i < last; ++i) count += std::uint64_t(keptChildren<D>(levels[l][i])) - 1;
+      }
+      offset[k + 1] = count;
+    });
+  });
+  for (std::size_t k = 0; k < items.size(); ++k) offset[k + 1] += offset[k];
+  const std::uint64_t total = offset.back();
+  if (total > options.maxLeaves)
+    throw LimitError("the spacing needs " + formatCount(double(total)) + " octree leaves, more than the limit " +
+                     formatCount(double(options.maxLeaves)) + "; coarsen the spacing or raise the point limit");
+  reserveLarge(leaves_, total);
+  leaves_.resize(total);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t k) {
+      const Item& item = items[k];
+      OctreeLeaf* out = leaves_.data() + offset[k];
+      auto leaf = [&](int level, std::uint64_t code, bool inside) {
+        *out++ = {code << (D * (kMaxTreeLevel - level)), std::uint64_t(level), inside};
+      };
+      if (item.subtree < 0) {
+        leaf(item.level, item.code, item.inside);
+        return;
+      }
+      std::array<std::size_t, kMaxTreeLevel + 2> at{};
+      for (int l = item.level + 1; l <= deepest; ++l)
+        at[l] = lowerBound(levels[l], item.code << (D * (l - item.level)));
+      auto none = [](std::size_t) {};
+      walk(walk, item.level, std::size_t(item.subtree), kMaxTreeLevel + 1, leaf, none, at);
+    });
+  });
+  std::uint64_t splits = 0;
+  for (const auto& l : levels) splits += l.size();
+  stats_.internalNodes = splits;
+  stats_.leaves = leaves_.size();
+  // The deepest level with a leaf: where the kept children outnumber the splits below.
+  for (int l = deepest; l >= 0 && stats_.depth == 0; --l) {
+    std::uint64_t kept = 0;
+    for (std::size_t i = 0; i < levels[l].size() && kept <= levels[l + 1].size(); ++i)
+      kept += std::uint64_t(keptChildren<D>(levels[l][i]));
+    if (kept > levels[l + 1].size()) stats_.depth = l + 1;
+  }
+  stats_.secondsLeaves = secondsSince(t0);
 }
 
 template class BalancedOctree<2>;

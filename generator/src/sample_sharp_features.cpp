@@ -40,7 +40,15 @@ FeatureSeeds sampleSharpFeatures(const SharpFeatures& features, const SpacingFie
   FeatureSeeds out;
   AABB<3> bounds;
   for (const auto& x : features.corners) bounds.extend(x);
-  for (const auto& c : features.creases) bounds.extend(AABB<3>{c.point(c.t0), c.point(c.t1)}.expanded(c.radius));
+  // The seed index must hold every crease point: an arc lies within its circle's bounding cube.
+  for (const auto& c : features.creases) {
+    if (c.kind == CreaseCurve::Kind::Arc) {
+      bounds.extend(AABB<3>{c.center, c.center}.expanded(c.radius));
+    } else {
+      bounds.extend(c.from);
+      bounds.extend(c.to);
+    }
+  }
   if (bounds.empty()) return out;
   LocalSeedIndex<3> index(bounds.lo, std::max(bounds.maxExtent(), 1e-300));
   for (const Vec<3>& x : features.corners) {

@@ -1,10 +1,14 @@
 /// @file seed_index.h
-/// @brief The conflict search of the filter: accepted seeds hashed in a grid per tree level.
+/// @brief The conflict searches of the filters: LocalSeedIndex (seeds hashed in a grid per tree
+///        level, for the boundary passes) and TileSeedGrid (the seeds near one tile of the
+///        interior filter, in dense grids of cells holding one seed each).
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "flat_hash_map.h"
@@ -33,7 +37,7 @@ class LocalSeedIndex {
   }
 
   /// Whether some seed q has ||p - q|| < min(g, g(q)).
-  bool conflicts(const Vec<D>& p, double g) const {
+  [[gnu::always_inline]] bool conflicts(const Vec<D>& p, double g) const {
     for (int level = minLevel_; level <= maxLevel_; ++level) {
       const double side = cellSide(level);
       const double r = std::min(g, side);
@@ -111,6 +115,315 @@ class LocalSeedIndex {
   FlatHashMap heads_;  ///< cell key -> newest seed in the cell (a list through next_)
   int minLevel_ = kMaxIndexLevel + 1;
   int maxLevel_ = -1;
+};
+
+/// A point with its spacing g (length units).
+template <int D>
+struct SpacedPoint {
+  Vec<D> x;
+  double g;
+};
+
+/// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its
+/// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k
+/// (class 0 also larger g, the last class also smaller), in a dense grid of cells of side
+/// gTop 2^-k (1 + 1e-9) (coarser if that would make more than 4 cells per announced point) over
+/// the box announced for the class, plus a margin of one cell. A cell keeps its
+/// first kInline seeds in place (as many as seeds of equal g can have in it) and any further
+/// ones in a list. A query visits the cells within min(g, largest g of the class) of p, at most
+/// 3^D, in the order of their distance from the part of its own cell that holds p (one of 2^D
+/// orthants), and stops at the first conflict: the cells nearest p come first.
+/// Exact: cell ranges are monotone in the coordinates and widened by a relative 1e-12 and by the
+/// rounding of the coordinates; queries may come from anywhere (beyond the margin they clamp),
+/// seeds must lie in the box announced for their class (insert() checks).
+/// Per tile: reset(), announce() every point that may be inserted, layOut(), then insert() and
+/// conflicts(). The memory is kept from tile to tile.
+template <int D>
+class TileSeedGrid {
+ public:
+  /// Forget all seeds and announcements.
+  /// @param gTop the largest g of the queries (length units, > 0): the classes are fractions of it
+  void reset(double gTop) {
+    gTop_ = gTop;
+    for (int k = 0; k < kClasses; ++k) {
+      announced_[k] = AABB<D>{};
+      counts_[k] = 0;
+    }
+    for (const std::size_t cell : occupied_) cells_[cell].count = 0;
+    occupied_.clear();
+    extra_.clear();
+    active_.clear();
+  }
+
+  /// count points with g in [gLo, gHi] may be inserted in box (count sizes the grids).
+  void announce(const AABB<D>& box, double gLo, double gHi, std::size_t count) {
+    const int first = classOf(gHi), last = classOf(gLo);
+    for (int k = first; k <= last; ++k) announced_[k].extend(box);
+    counts_[first] += count;
+  }
+
+  /// Lay the classes' grids out over their announced boxes (before the first insert).
+  void layOut() {
+    std::size_t cells = 0;
+    for (int k = 0; k < kClasses; ++k) {
+      Grid& grid = grids_[k];
+      grid.maxG = 0;
+      grid.seedBox = AABB<D>{};
+      grid.cells = 0;
+      if (announced_[k].empty()) continue;
+      // A hair above the class's largest g, so that widened queries still reach one cell only;
+      // coarser where the box would have more than a few cells per point (the cells then hold
+      // more seeds, in their lists).
+      double side = std::ldexp(gTop_, -k) * (1 + 1e-9);
+      const double budget = std::max(4096.0, 4.0 * double(counts_[k]));
+      while (true) {
+        double cells = 1;
+        for (int a = 0; a < D; ++a)
+          cells *= std::min((announced_[k].hi[a] - announced_[k].lo[a]) / side, kMaxCellsPerAxis) + 2 * kMargin + 1;
+        if (cells <= budget) break;
+        side *= 1.25;
+      }
+      grid.inverseSide = 1 / side;
+      grid.twiceInverseSide = 2 / side;
+      grid.twiceOrigin = Vec<D>{};
+      grid.firstCell = cells;
+      grid.cells = 1;
+      double magnitude = 0;
+      for (int a = 0; a < D; ++a) {
+        grid.origin[a] = announced_[k].lo[a] - kMargin * side;
+        grid.twiceOrigin[a] = grid.origin[a] * grid.twiceInverseSide;
+        const double span = (announced_[k].hi[a] - announced_[k].lo[a]) * grid.inverseSide;
+        grid.size[a] = std::uint32_t(std::min(span, kMaxCellsPerAxis)) + 2 * kMargin + 1;
+        grid.twiceUpper[a] = 2 * double(grid.size[a] - kMargin);
+        grid.cells *= grid.size[a];
+        magnitude = std::max({magnitude, std::abs(announced_[k].lo[a]), std::abs(announced_[k].hi[a])});
+      }
+      grid.slack = 1e-13 * magnitude;
+      grid.cachedReach.fill(-1);
+      for (int o = 0; o < kOrthants; ++o) {
+        const auto& order = visitOrder()[o];
+        for (std::size_t e = 0; e < order.size(); ++e) {
+          std::ptrdiff_t offset = order[e].step[D - 1];
+          for (int a = D - 2; a >= 0; --a) offset = offset * std::ptrdiff_t(grid.size[a]) + order[e].step[a];
+          grid.offsets[o][e] = offset;
+        }
+      }
+      cells += grid.cells;
+    }
+    // Every cell is empty between tiles, so growing only adds empty ones.
+    if (cells > cells_.size()) cells_.resize(cells);
+  }
+
+  void insert(const Vec<D>& q, double g) {
+    const int k = classOf(g);
+    Grid& grid = grids_[k];
+    std::array<std::uint32_t, D> c;
+    for (int a = 0; a < D; ++a) {
+      const double t = (q[a] - grid.origin[a]) * grid.inverseSide;
+      // The margin absorbs rounding; a seed beyond it would be looked for in the wrong cell.
+      if (!(t >= 0.5 && t < double(grid.size[a]) - 0.5))
+        throw std::logic_error("TileSeedGrid: a seed outside the box announced for its spacing");
+      c[a] = std::uint32_t(t);
+    }
+    if (grid.maxG == 0) active_.push_back(k);
+    grid.maxG = std::max(grid.maxG, g);
+    grid.seedBox.extend(q);
+    const std::size_t index = grid.firstCell + grid.index(c);
+    Cell& cell = cells_[index];
+    if (cell.count == 0) occupied_.push_back(index);
+    if (cell.count < kInline) {
+      cell.seeds[cell.count] = {q, g};
+    } else {
+      extra_.push_back({{q, g}, cell.count == kInline ? kNone : cell.more});
+      cell.more = std::uint32_t(extra_.size() - 1);
+    }
+    ++cell.count;
+  }
+
+  /// Whether some seed q has ||p - q|| < min(g, g(q)).
+  [[gnu::always_inline]] bool conflicts(const Vec<D>& p, double g) const {
+    if (active_.size() == 1) return classConflicts(grids_[active_[0]], p, g);
+    for (const int k : active_) {
+      const Grid& grid = grids_[k];
+      const double r = std::min(g, grid.maxG);
+      bool far = false;  // skip the classes far from p
+      for (int a = 0; a < D; ++a) far = far || p[a] + r < grid.seedBox.lo[a] || p[a] - r > grid.seedBox.hi[a];
+      if (!far && classConflicts(grid, p, g)) return true;
+    }
+    return false;
+  }
+
+ private:
+  static constexpr int kClasses = 40;
+  static constexpr int kOrthants = 1 << D;
+  /// Cells beyond the announced box on every side: a query reaches at most one cell, as its g
+  /// is at most gTop.
+  static constexpr std::uint32_t kMargin = 1;
+  static constexpr int kSteps = D == 3 ? 27 : 9;  ///< the cells within kMargin of a cell
+  /// Seeds of equal g (the class's cell side) in a cell: at most 2^D, at its corners; in practice
+  /// rarely more than half.
+  static constexpr std::uint32_t kInline = 1 << (D - 1);
+  static constexpr double kMaxCellsPerAxis = double(std::uint32_t{1} << 20);
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+
+  /// A cell near the query's own cell: its offset, and its smallest distance (in cells) from the
+  /// query's orthant of the own cell.
+  struct Step {
+    std::array<int, D> step;
+    double distance;
+  };
+  /// Per orthant, the cells within kMargin of the own cell, nearest first.
+  static const std::array<std::array<Step, kSteps>, kOrthants>& visitOrder() {
+    static const std::array<std::array<Step, kSteps>, kOrthants> orders = [] {
+      std::array<std::array<Step, kSteps>, kOrthants> result;
+      for (int o = 0; o < kOrthants; ++o) {
+        std::array<std::pair<double, Step>, kSteps> steps;  // (centre distance for ties, step)
+        for (int n = 0; n < kSteps; ++n) {
+          Step s{};
+          double gap2 = 0, centre2 = 0;
+          for (int a = 0, rest = n; a < D; ++a, rest /= 3) {
+            s.step[a] = rest % 3 - 1;
+            const double lo = 0.5 * ((o >> a) & 1), hi = lo + 0.5;  // the orthant along axis a
+            const double gap = std::max({double(s.step[a]) - hi, lo - double(s.step[a] + 1), 0.0});
+            gap2 += gap * gap;
+            const double centre = s.step[a] + 0.5 - (lo + 0.25);
+            centre2 += centre * centre;
+          }
+          s.distance = std::sqrt(gap2);
+          steps[n] = {centre2, s};
+        }
+        std::sort(steps.begin(), steps.end(), [](const auto& x, const auto& y) {
+          return x.second.distance != y.second.distance ? x.second.distance < y.second.distance : x.first < y.first;
+        });
+        for (int n = 0; n < kSteps; ++n) result[o][n] = steps[n].second;
+      }
+      return result;
+    }();
+    return orders;
+  }
+
+  struct Cell {
+    std::uint32_t count = 0;    ///< seeds in the cell (the first kInline in place)
+    std::uint32_t more = kNone; ///< the others: a list in extra_
+    std::array<SpacedPoint<D>, kInline> seeds;
+  };
+  struct Extra {
+    SpacedPoint<D> seed;
+    std::uint32_t next;
+  };
+  struct Grid {
+    Vec<D> origin;  ///< lower corner of the cells (the announced box minus the margin)
+    double inverseSide = 1, twiceInverseSide = 2;
+    Vec<D> twiceOrigin;                    ///< origin * twiceInverseSide
+    std::array<std::uint32_t, D> size{};
+    std::array<double, D> twiceUpper{};    ///< 2 (size - kMargin)
+    std::size_t firstCell = 0, cells = 0;  ///< cells == 0: not laid out
+    double slack = 0;                      ///< absolute widening for the rounding of coordinates this large
+    double maxG = 0;                       ///< largest inserted g; 0: no seed yet
+    AABB<D> seedBox;                       ///< of the inserted seeds
+    std::array<std::array<std::ptrdiff_t, kSteps>, kOrthants> offsets;  ///< visitOrder() as index offsets
+    mutable std::array<double, kOrthants> cachedReach{};                ///< the last visits() question...
+    mutable std::array<std::size_t, kOrthants> cachedVisits{};          ///< ...and its answer
+
+    /// How many cells of the orthant's order are nearer than reach (queries mostly repeat it).
+    std::size_t visits(int orthant, double reach) const {
+      if (reach != cachedReach[orthant]) {
+        const auto& order = visitOrder()[orthant];
+        cachedReach[orthant] = reach;
+        cachedVisits[orthant] = std::size_t(
+            std::partition_point(order.begin(), order.end(), [&](const Step& s) { return s.distance < reach; }) -
+            order.begin());
+      }
+      return cachedVisits[orthant];
+    }
+    std::uint32_t clampedCell(int axis, double t) const {
+      return std::uint32_t(std::min(std::max(t, 0.0), double(size[axis] - 1)));
+    }
+    std::size_t index(const std::array<std::uint32_t, D>& c) const {
+      std::size_t i = c[D - 1];
+      for (int a = D - 2; a >= 0; --a) i = i * size[a] + c[a];
+      return i;
+    }
+  };
+
+  // Inlined into the filter's loop: the call would cost a tenth of a query.
+  [[gnu::always_inline]] bool classConflicts(const Grid& grid, const Vec<D>& p, double g) const {
+    const double reach = (std::min(g, grid.maxG) * (1 + 1e-12) + grid.slack) * grid.inverseSide;  // in cells
+    // Twice the coordinates in cells: the integer part's low bit is the orthant.
+    std::array<double, D> t2;
+    bool inside = reach <= kMargin;
+    for (int a = 0; a < D; ++a) {
+      t2[a] = p[a] * grid.twiceInverseSide - grid.twiceOrigin[a];
+      inside = inside && t2[a] >= 2 * kMargin && t2[a] < grid.twiceUpper[a];
+    }
+    if (!inside) return boxConflicts(grid, t2, reach, p, g);
+    std::size_t index = 0;
+    int orthant = 0;
+    for (int a = D - 1; a >= 0; --a) {
+      const std::uint32_t half = std::uint32_t(t2[a]);
+      index = index * grid.size[a] + (half >> 1);
+      orthant |= int(half & 1) << a;
+    }
+    const Cell* own = cells_.data() + grid.firstCell + index;
+    const std::ptrdiff_t* offsets = grid.offsets[orthant].data();
+    for (std::size_t e = 0, n = grid.visits(orthant, reach); e < n; ++e) {
+      const Cell& cell = own[offsets[e]];
+      if (cell.count != 0 && cellConflicts(cell, p, g)) return true;
+    }
+    return false;
+  }
+  static bool closer(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
+    double d2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double d = s.x[a] - p[a];
+      d2 += d * d;
+    }
+    const double m = s.g < g ? s.g : g;
+    return d2 < m * m;
+  }
+  bool cellConflicts(const Cell& cell, const Vec<D>& p, double g) const {
+    const std::uint32_t inPlace = std::min(cell.count, kInline);
+    for (std::uint32_t i = 0; i < inPlace; ++i)
+      if (closer(cell.seeds[i], p, g)) return true;
+    if (cell.count > kInline)
+      for (std::uint32_t id = cell.more; id != kNone; id = extra_[id].next)
+        if (closer(extra_[id].seed, p, g)) return true;
+    return false;
+  }
+  /// The query near or beyond the grid's border: every cell of the box within reach, clamped.
+  bool boxConflicts(const Grid& grid, const std::array<double, D>& t2, double reach, const Vec<D>& p,
+                    double g) const {
+    std::array<std::uint32_t, D> lo, hi, c;
+    for (int a = 0; a < D; ++a) {
+      lo[a] = grid.clampedCell(a, 0.5 * t2[a] - reach);
+      hi[a] = grid.clampedCell(a, 0.5 * t2[a] + reach);
+    }
+    c = lo;
+    while (true) {
+      if (cellConflicts(cells_[grid.firstCell + grid.index(c)], p, g)) return true;
+      int a = 0;
+      for (; a < D && c[a] == hi[a]; ++a) c[a] = lo[a];
+      if (a == D) return false;
+      ++c[a];
+    }
+  }
+
+  /// The class of g: floor(log2(gTop / g)) clamped to the classes, from the exponent bits.
+  int classOf(double g) const {
+    const double ratio = gTop_ / g;
+    std::uint64_t bits;
+    std::memcpy(&bits, &ratio, sizeof bits);
+    return std::clamp(int((bits >> 52) & 0x7ff) - 1023, 0, kClasses - 1);
+  }
+
+  double gTop_ = 1;
+  std::array<AABB<D>, kClasses> announced_;
+  std::array<std::size_t, kClasses> counts_{};  ///< announced points, by their largest class
+  std::array<Grid, kClasses> grids_;
+  std::vector<int> active_;            ///< classes holding seeds
+  std::vector<Cell> cells_;            ///< every class's cells
+  std::vector<Extra> extra_;
+  std::vector<std::size_t> occupied_;  ///< cells with a seed (emptied by reset())
 };
 
 }  // namespace wellspaced

@@ -16,7 +16,7 @@ namespace {
 
 struct CheckArgs {
   std::string scene, seeds, plot;
-  std::string coverage = "interior";
+  std::string coverage = "everywhere";
   std::uint64_t probes = 0;
   int threads = 0;
   bool json = false;
@@ -36,7 +36,7 @@ int runCheck(const CheckArgs& a) {
   options.coverage = a.coverage == "everywhere" ? CoverageRegion::Everywhere : CoverageRegion::Interior;
   options.threads = a.threads;
   options.progress = prepare.progress;
-  const Certificate c = certify(scene, prepared, seeds.points, options);
+  const Certificate c = certify(scene, prepared, seeds.points, options, seeds.featureDimension);
   if (!a.plot.empty()) {
     progress("baseline", 0);
     const SeedSet poisson = poissonSample(scene, prepared, seeds.points.size(), scene.generator.seed);
@@ -68,7 +68,8 @@ Runner addCheckCommand(CLI::App& app) {
   cmd->add_option("--probes", args->probes, "coverage probes (default: max(1e5, 2 x points))")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--coverage", args->coverage,
-                  "where coverage is measured: interior (default, >= 2.5 g from the boundary) or everywhere")
+                  "where coverage is measured: everywhere (default) or interior (>= 2.5 g from the boundary, for seeds "
+                  "made without a boundary pass)")
       ->check(CLI::IsMember({"interior", "everywhere"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "no progress and no text certificate (the exit code tells)");

@@ -86,16 +86,24 @@ void lowerTo(std::atomic<double>& value, double candidate) {
 /// point searches the ball of radius min(2, best so far) * g(p), which holds every pair that can
 /// still lower the minimum, then (unless a conflict was already met) the ball of radius g(p)
 /// until it meets one.
+/// Pairs of corners (feature dimension 0) are exempt: both are features of the domain, kept even
+/// when closer than g (they are counted in closeCornerPairs).
 void measureSpacing(const KdTree& tree, const std::vector<Point3>& points, const std::vector<double>& g,
-                    Certificate& c) {
+                    const std::vector<std::uint8_t>& featureDimension, Certificate& c) {
+  auto corner = [&](std::size_t i) { return !featureDimension.empty() && featureDimension[i] == 0; };
   std::atomic<double> best{kExactRatioBelow};
   tbb::combinable<ClosestPair> closest;
-  std::atomic<std::uint64_t> conflicting{0};
+  std::atomic<std::uint64_t> conflicting{0}, closeCorners{0};
   tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t i) {
     bool conflict = false;
     ClosestPair& mine = closest.local();
+    if (corner(i))
+      tree.forEachWithin(points[i], g[i], [&](int j, double d) {
+        if (j > int(i) && corner(j) && d < std::min(g[i], g[j])) ++closeCorners;
+        return true;
+      });
     tree.forEachWithin(points[i], best.load(std::memory_order_relaxed) * g[i], [&](int j, double d) {
-      if (j == int(i)) return true;
+      if (j == int(i) || (corner(i) && corner(j))) return true;
       const double ratio = d / std::min(g[i], g[j]);
       conflict = conflict || ratio < 1;
       if (ratio >= kExactRatioBelow) return true;
@@ -106,11 +114,12 @@ void measureSpacing(const KdTree& tree, const std::vector<Point3>& points, const
     });
     if (!conflict)
       tree.forEachWithin(points[i], g[i], [&](int j, double d) {
-        conflict = j != int(i) && d < std::min(g[i], g[j]);
+        conflict = j != int(i) && !(corner(i) && corner(j)) && d < std::min(g[i], g[j]);
         return !conflict;
       });
     if (conflict) ++conflicting;
   });
+  c.closeCornerPairs = closeCorners;
   const ClosestPair pair = closest.combine([](const ClosestPair& a, const ClosestPair& b) { return b < a ? b : a; });
   c.spacingRatio = std::min(pair.ratio, kExactRatioBelow);
   c.closestPair = {pair.i, pair.j};
@@ -165,23 +174,42 @@ DelaunayQuality delaunayQuality(const TetMesh& delaunay, const CsgDomain<3>& dom
   q.sliverDegrees = sliverDegrees;
   const std::size_t n = delaunay.tets.size();
   std::vector<double> radiusEdge(n), minDihedral(n);
-  std::vector<char> interior(n);
+  // Per tet: bit 0 circumball inside, bit 1 circumcenter inside, bit 2 centroid inside.
+  std::vector<char> where(n);
+  std::vector<double> depth(n, -kInfinity);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t t) {
     const auto& v = delaunay.tets[t];
     const Point3 &a = delaunay.vertices[v[0]], &b = delaunay.vertices[v[1]], &c = delaunay.vertices[v[2]],
                  &d = delaunay.vertices[v[3]];
     const Circumsphere s = circumsphere(a, b, c, d);
-    interior[t] = std::isfinite(s.radius) && -domain.signedBound(Vec<3>{s.center}) >= s.radius;
-    if (!interior[t]) return;
+    Vec<3> centroid;
+    for (int k = 0; k < 3; ++k) centroid[k] = 0.25 * (a[k] + b[k] + c[k] + d[k]);
+    const bool finite = std::isfinite(s.radius);
+    const double centerBound = finite ? domain.signedBound(Vec<3>{s.center}) : kInfinity;
+    where[t] = char((finite && -centerBound >= s.radius) | (centerBound <= 0) << 1 | domain.contains(centroid) << 2);
+    if (finite) depth[t] = centerBound / s.radius;
+    if (!(where[t] & 3)) return;
     radiusEdge[t] = s.radius / shortestEdge(a, b, c, d);
     minDihedral[t] = minDihedralDegrees(a, b, c, d);
   });
-  for (std::size_t t = 0; t < n; ++t)
-    if (interior[t]) {
+  std::vector<double> centerInside;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (where[t] & 1) {
       q.radiusEdge.push_back(radiusEdge[t]);
       q.minDihedral.push_back(minDihedral[t]);
       q.slivers += minDihedral[t] < sliverDegrees;
     }
+    if (where[t] & 2) centerInside.push_back(radiusEdge[t]);
+    if (where[t] & 4) {
+      ++q.domainTets;
+      q.outsideCenterTets += !(where[t] & 2);
+    }
+    q.maxOutsideDepth = std::max(q.maxOutsideDepth, depth[t]);
+  }
+  q.centerInsideTets = centerInside.size();
+  tbb::parallel_sort(centerInside.begin(), centerInside.end());
+  q.centerInsideRadiusEdgeP99 = percentile(centerInside, 99);
+  q.centerInsideRadiusEdgeMax = centerInside.empty() ? 0 : centerInside.back();
   q.interiorTets = q.radiusEdge.size();
   std::vector<double> sorted = q.radiusEdge;
   tbb::parallel_sort(sorted.begin(), sorted.end());
@@ -222,9 +250,13 @@ std::vector<Point3> coverageProbes(const Scene& scene, const Report& prepared, s
 }
 
 Certificate certify(const Scene& scene, const Report& prepared, const std::vector<Point3>& points,
-                    const CertificateOptions& options) {
+                    const CertificateOptions& options, const std::vector<std::uint8_t>& featureDimension) {
   requireThreeDimensions(scene);
+  if (!featureDimension.empty() && featureDimension.size() != points.size())
+    throw InputError(fmt::format("certify: {} points but {} feature dimensions", points.size(), featureDimension.size()));
+  const double boundaryRatio = scene.generator.boundaryRatio;
   const CsgDomain<3>& domain = *scene.geometry3.domain;
+  const double boundaryTolerance = 1e-9 * domain.bounds().maxExtent();
   auto progress = [&](const char* phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
@@ -244,11 +276,15 @@ Certificate certify(const Scene& scene, const Report& prepared, const std::vecto
     std::atomic<std::uint64_t> outside{0};
     tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t i) {
       g[i] = spacingAt(scene, prepared, points[i]);
-      if (!domain.contains(Vec<3>{points[i]})) ++outside;
+      if (!featureDimension.empty() && featureDimension[i] < 3) g[i] /= boundaryRatio;
+      // Boundary seeds are on the boundary up to the rounding of their construction (a point
+      // projected onto a sphere can land 1e-17 outside it): they are inside within 1e-9 relative.
+      const bool onBoundary = !featureDimension.empty() && featureDimension[i] < 3;
+      if (domain.signedBound(Vec<3>{points[i]}) > (onBoundary ? boundaryTolerance : 0)) ++outside;
     });
     c.outside = outside;
     const KdTree tree(points);
-    measureSpacing(tree, points, g, c);
+    measureSpacing(tree, points, g, featureDimension, c);
     c.secondsSpacing = secondsSince(t0);
     t0 = Clock::now();
     progress("coverage", 0);
@@ -283,13 +319,14 @@ std::string certificateToText(const Certificate& c, const std::string& seedsName
   const std::string ratio = c.closestPair[0] >= 0 ? fmt::format("{:.8g}", c.spacingRatio) : ">= 2";
   s += fmt::format("  spacing      {}  ratio {} (min |p-q| / min(g(p), g(q)), needs >= 1); {} points in conflict\n",
                    status(c.spacingOk), ratio, c.conflictingPoints);
+  if (c.closeCornerPairs)
+    s += fmt::format("{}{} pairs of corners closer than g (features of the domain, exempt): the domain's "
+                     "feature size is below the spacing there\n",
+                     pad, c.closeCornerPairs);
   s += fmt::format("  coverage     {}  delta {:.6g} (max dist(x, S) / g(x) over {} probes, needs <= {:.4g})\n",
                    status(c.coverageOk), c.coverage, c.probes, c.delta);
   if (c.coverageRegion == CoverageRegion::Interior)
-    s += fmt::format(
-        "{}probes in the interior only (>= {:g} g(x) from the boundary): the generator has no "
-        "boundary pass yet\n",
-        pad, c.interiorMargin);
+    s += fmt::format("{}probes in the interior only (>= {:g} g(x) from the boundary)\n", pad, c.interiorMargin);
   else
     s += fmt::format("{}probes everywhere in the domain\n", pad);
   s += fmt::format("{}worst probe ({:.6g}, {:.6g}, {:.6g}); {} probes could be added to the set\n", pad,
@@ -307,6 +344,13 @@ std::string certificateToText(const Certificate& c, const std::string& seedsName
       q.dihedralMin, q.dihedralP1, q.slivers, q.sliverDegrees);
   s += fmt::format("  delaunay           {} tets, {} interior (circumball inside the domain); max vertex degree {}\n",
                    q.tets, q.interiorTets, q.maxDegree);
+  s += fmt::format("  boundary           {} tets with circumcenter in the domain: radius-edge p99 {:.4g}, max {:.4g}\n",
+                   q.centerInsideTets, q.centerInsideRadiusEdgeP99, q.centerInsideRadiusEdgeMax);
+  s += fmt::format("{}{} of {} tets with centroid in the domain ({:.2f}%) have their circumcenter outside it; "
+                   "deepest outside: {:.3g} circumradii\n",
+                   pad, q.outsideCenterTets, q.domainTets,
+                   q.domainTets ? 100.0 * double(q.outsideCenterTets) / double(q.domainTets) : 0.0,
+                   std::max(q.maxOutsideDepth, 0.0));
   s += fmt::format("  seconds            spacing {:.2f}, coverage {:.2f}, delaunay {:.2f}, quality {:.2f}\n",
                    c.secondsSpacing, c.secondsCoverage, c.secondsDelaunay, c.secondsQuality);
   s += fmt::format("verdict: {}\n", c.passed ? "PASS" : "FAIL");
@@ -324,6 +368,7 @@ std::string certificateToJson(const Certificate& c) {
   j["spacing"] = {{"ratio", number(c.spacingRatio)},
                   {"closest_pair", c.closestPair},
                   {"conflicting_points", c.conflictingPoints},
+                  {"close_corner_pairs", c.closeCornerPairs},
                   {"ok", c.spacingOk}};
   j["coverage"] = {{"delta", number(c.coverage)},
                    {"region", c.coverageRegion == CoverageRegion::Interior ? "interior" : "everywhere"},
@@ -339,7 +384,13 @@ std::string certificateToJson(const Certificate& c) {
       {"dihedral_degrees", {{"min", q.dihedralMin}, {"p1", q.dihedralP1}}},
       {"slivers", q.slivers},
       {"sliver_degrees", q.sliverDegrees},
-      {"max_degree", q.maxDegree}};
+      {"max_degree", q.maxDegree},
+      {"center_inside_tets", q.centerInsideTets},
+      {"center_inside_radius_edge", {{"p99", q.centerInsideRadiusEdgeP99}, {"max", q.centerInsideRadiusEdgeMax}}},
+      {"domain_tets", q.domainTets},
+      {"outside_center_tets", q.outsideCenterTets},
+      {"outside_center_share", q.domainTets ? double(q.outsideCenterTets) / double(q.domainTets) : 0.0},
+      {"max_outside_depth", std::max(q.maxOutsideDepth, 0.0)}};
   j["bounds"] = {{"theorem4", number(c.theorem4Bound)},
                  {"lemma7", number(c.lemma7Bound)},
                  {"maximal", c.maximal},

@@ -4,8 +4,10 @@
 #include <limits>
 #include <sstream>
 
+#include "boundary_pass.h"
 #include "wellspaced/csg/voxelize.h"
 #include "wellspaced/errors.h"
+#include "wellspaced/generator/point_limit.h"
 #include "wellspaced/wellspaced.h"
 
 namespace wellspaced {
@@ -23,28 +25,49 @@ constexpr double kVoxelsPerBoundarySize = 2.5;
 template <int D>
 void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options, Report& report) {
   SpacingField<D>& field = *geometry.spacing;
-  if (!field.usesBoundary()) return;
+  if (!field.usesBoundary() && !field.usesFeatureSize()) return;
   if constexpr (D == 2) {
     throw InputError(scene.file + ": /spacing: the boundary feature needs the distance grid, which exists for "
                      "dimension 3 only so far");
   } else {
     const AABB<3> box = geometry.domain->bounds();
-    const double voxel = scene.grid.voxelSize ? *scene.grid.voxelSize : field.smallestBoundarySize() / kVoxelsPerBoundarySize;
-    // The band must reach as far as a boundary term can be the smallest one; beyond it the grid
-    // reads a clamped distance, which changes no value of the formula.
+    // The band must reach as far as a boundary or feature_size term can be the smallest one;
+    // beyond it the grids read clamped values, which change no value of the formula.
     const double reach = std::min(field.boundaryReach(box, std::numeric_limits<double>::infinity()),
                                   2 * box.halfDiagonal());
-    VoxelizeOptions vo;
-    vo.voxelSize = voxel;
-    vo.bandWidth = reach + 2 * voxel;
-    vo.maxVoxels = options.maxVoxels;
-    VoxelizeStats stats;
     if (options.progress) options.progress("grid", 0);
-    field.bindBoundary(voxelizeDomain(*geometry.domain, vo, &stats));
-    report.voxelSize = stats.voxelSize;
-    report.bandWidth = stats.bandWidth;
-    report.gridVoxels = stats.activeVoxels;
-    report.gridBytes = stats.memoryBytes;
+    // One voxel size for both grids: the finer of the two defaults (see voxelize.h for the
+    // feature size's, which measures the domain's thinnest part in a coarse first pass).
+    double voxel = std::numeric_limits<double>::infinity();
+    if (scene.grid.voxelSize) voxel = *scene.grid.voxelSize;
+    if (!scene.grid.voxelSize && field.usesBoundary()) voxel = field.smallestBoundarySize() / kVoxelsPerBoundarySize;
+    if (!scene.grid.voxelSize && field.usesFeatureSize())
+      voxel = std::min(voxel, defaultFeatureSizeVoxelSize(*geometry.domain, field.featureSizeFloor(), reach,
+                                                          options.maxVoxels));
+    if (field.usesBoundary()) {
+      VoxelizeOptions vo;
+      vo.voxelSize = voxel;
+      vo.bandWidth = reach + 2 * voxel;
+      vo.maxVoxels = options.maxVoxels;
+      VoxelizeStats stats;
+      field.bindBoundary(voxelizeDomain(*geometry.domain, vo, &stats));
+      report.voxelSize = stats.voxelSize;
+      report.bandWidth = stats.bandWidth;
+      report.gridVoxels = stats.activeVoxels;
+      report.gridBytes = stats.memoryBytes;
+    }
+    if (field.usesFeatureSize()) {
+      FeatureSizeOptions fo;
+      fo.voxelSize = voxel;
+      fo.reach = reach + 2 * voxel;
+      fo.maxVoxels = options.maxVoxels;
+      FeatureSizeStats stats;
+      field.bindFeatureSize(estimateFeatureSize(*geometry.domain, fo, &stats));
+      report.voxelSize = stats.voxelSize;
+      report.bandWidth = std::max(report.bandWidth, stats.reach);
+      report.gridVoxels += stats.storedPoints;
+      report.gridBytes += stats.memoryBytes;
+    }
   }
 }
 
@@ -112,6 +135,18 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
     report.scale = scene.generator.beta / alpha.alpha;
   }
   report.delta = 2 + report.scale * report.lipschitz;
+  // Lemma 7 for the tets whose circumcenter c is in the domain: the empty ball has R <= delta g(c)
+  // (coverage holds up to the boundary), an edge is >= min g_b of its ends >= (g(c) - alpha_g R) / c_b.
+  const double alphaG = report.scale * report.lipschitz;
+  const double boundaryRatio = scene.generator.conform && D == 3 ? scene.generator.boundaryRatio : 1.0;
+  report.radiusEdgeBound = alphaG * report.delta < 1 ? boundaryRatio * report.delta / (1 - alphaG * report.delta)
+                                                     : std::numeric_limits<double>::infinity();
+  report.usesFeatureSize = field.usesFeatureSize();
+  report.featureSizeNote =
+      report.usesFeatureSize
+          ? "the formula has a feature_size term: the spacing follows the domain's local feature size"
+          : "the formula ignores the domain's feature size (no feature_size term): thin parts of the domain get "
+            "only the points the formula's own terms ask for";
   for (const PlummerTerm& term : scene.plummerTerms)
     report.plummer.push_back(plummerTermReport<D>(term, geometry.domain->bounds(), report));
   return report;
@@ -131,8 +166,32 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   po.threads = options.threads;
   po.maxPoints = options.maxPoints;
   po.progress = options.progress;
-  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, *geometry.spacing, report.scale, po);
+  // The boundary pass (3D): its seeds lead the result and repel the interior candidates.
+  FixedSeeds<D> fixed;
+  BoundaryReport& boundary = report.boundary;
+  boundary.ratio = scene.generator.boundaryRatio;
+  std::vector<std::uint8_t> fixedDimension;
+  std::vector<std::array<int, 3>> fixedSurfaces;
+  refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints);
+  if constexpr (D == 3) {
+    if (scene.generator.conform) {
+      if (options.progress) options.progress("boundary", 0);
+      BoundarySeeds b = placeBoundarySeeds(*geometry.domain, *geometry.spacing, report.scale / boundary.ratio,
+                                           report.seed, boundary);
+      boundary.conform = true;
+      fixed = std::move(b.seeds);
+      fixedDimension = std::move(b.dimension);
+      fixedSurfaces = std::move(b.surfaces);
+      if (options.progress) options.progress("boundary", 1);
+    } else {
+      boundary.skipped = "generator.conform is false";
+    }
+  } else {
+    boundary.skipped = "the boundary pass exists for dimension 3 only";
+  }
+  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, *geometry.spacing, report.scale, po, fixed);
   report.generation = r.stats;
+  boundary.pointsByDimension[3] = r.points.size() - fixed.points.size();
   report.points = r.points.size();
   if (report.points > options.maxPoints) {
     throw LimitError("the scene produced " + std::to_string(report.points) + " points, more than the limit " +
@@ -144,6 +203,10 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
     for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
   }
   out.spacing = std::move(r.spacing);
+  out.featureDimension = std::move(fixedDimension);
+  out.featureDimension.resize(out.points.size(), 3);
+  out.surfaces = std::move(fixedSurfaces);
+  out.surfaces.resize(out.points.size(), {-1, -1, -1});
   report.secondsTotal = secondsSince(start);
   return out;
 }

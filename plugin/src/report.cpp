@@ -17,7 +17,8 @@ std::string reportToJson(const Report& r) {
   j["octree_leaves"] = g.octreeLeaves;
   j["candidates"] = g.candidates;
   j["seconds"] = {{"grid", r.secondsGrid},     {"lipschitz", r.secondsLipschitz}, {"octree", g.secondsOctree},
-                  {"filter", g.secondsFilter}, {"write", r.secondsWrite},         {"total", r.secondsTotal}};
+                  {"boundary", r.boundary.seconds}, {"filter", g.secondsFilter},  {"write", r.secondsWrite},
+                  {"total", r.secondsTotal}};
   j["seed"] = r.seed;
   j["threads"] = r.threads;
   j["formula"] = r.formula;
@@ -29,6 +30,25 @@ std::string reportToJson(const Report& r) {
                             {"slope_at_reach", p.slopeAtReach},
                             {"action", p.action},
                             {"summary", p.summary}});
+  const BoundaryReport& b = r.boundary;
+  nlohmann::ordered_json boundary = {{"conform", b.conform}};
+  if (!b.conform) boundary["skipped"] = b.skipped;
+  boundary["ratio"] = b.ratio;
+  boundary["points_by_dimension"] = {{"corner", b.pointsByDimension[0]},
+                                     {"crease", b.pointsByDimension[1]},
+                                     {"surface", b.pointsByDimension[2]},
+                                     {"interior", b.pointsByDimension[3]}};
+  boundary["crease_curves"] = b.creaseCurves;
+  boundary["crease_candidates"] = b.creaseCandidates;
+  boundary["surface_candidates"] = b.surfaceCandidates;
+  boundary["surface_cells_unresolved"] = b.surfaceCellsUnresolved;
+  boundary["seconds"] = b.seconds;
+  boundary["surfaces"] = nlohmann::ordered_json::array();
+  for (const SurfaceEntry& s : b.surfaces)
+    boundary["surfaces"].push_back({{"index", s.index}, {"primitive", s.primitive}, {"face", s.face}, {"path", s.path}});
+  j["boundary"] = boundary;
+  j["radius_edge_bound"] = r.radiusEdgeBound;
+  j["feature_size"] = {{"used", r.usesFeatureSize}, {"note", r.featureSizeNote}};
   j["grid"] = {{"needed", r.voxelSize > 0}, {"band_width", r.bandWidth}, {"active_voxels", r.gridVoxels},
                {"bytes", r.gridBytes}};
   j["octree"] = {{"depth", g.octreeDepth},

@@ -293,7 +293,7 @@ FieldPtr<D> parseSamples(const Node& body, const SpacingContext<D>& ctx) {
 template <int D>
 FieldPtr<D> parseSpacing(const Node& n, const SpacingContext<D>& ctx, double factor) {
   const std::string kind = n.singleKey({"constant", "point", "segment", "sphere", "box", "triangle", "tetrahedron",
-                                        "boundary", "plummer", "min", "scale", "hessian", "samples"});
+                                        "boundary", "plummer", "min", "scale", "hessian", "samples", "feature_size"});
   const Node body = n.child(kind);
   if (kind == "constant") return makeConstantField<D>(body.positive());
   if (kind == "point") {
@@ -356,6 +356,21 @@ FieldPtr<D> parseSpacing(const Node& n, const SpacingContext<D>& ctx, double fac
     term.factor = factor;
     ctx.plummerTerms->push_back(term);
     return makePlummerField<D>(center, term.stars, term.scale);
+  }
+  if (kind == "feature_size") {
+    if constexpr (D == 3) {
+      body.requireObject({"size", "fraction", "grading"});
+      const double size = body.required("size").positive();
+      double fraction = 0.5;
+      if (body.has("fraction")) {
+        const Node f = body.child("fraction");
+        fraction = f.number();
+        if (!(fraction > 0 && fraction <= 1)) f.expected("a number in (0, 1]");
+      }
+      return makeFeatureSizeField(size, fraction, grading<D>(body));
+    } else {
+      n.fail("feature_size is a 3D feature; this scene has dimension 2");
+    }
   }
   if (kind == "hessian") return parseHessian<D>(body, ctx);
   if (kind == "samples") return parseSamples<D>(body, ctx);
@@ -452,7 +467,7 @@ Scene parseScene(const std::string& text, const std::string& file) {
   }
   if (root.has("generator")) {
     const Node g = root.child("generator");
-    g.requireObject({"seed", "beta", "lipschitz", "oversampling"});
+    g.requireObject({"seed", "beta", "lipschitz", "oversampling", "conform", "boundary_ratio"});
     if (g.has("seed")) {
       const Node s = g.child("seed");
       if (!s.json().is_number_unsigned()) s.expected("an integer in [0, 2^64)");
@@ -475,6 +490,17 @@ Scene parseScene(const std::string& text, const std::string& file) {
       if (!o.json().is_number_integer() || o.json().get<long>() < 1 || o.json().get<long>() > 16)
         o.expected("an integer in [1, 16]");
       scene.generator.oversampling = int(o.json().get<long>());
+    }
+    if (g.has("conform")) {
+      const Node c = g.child("conform");
+      if (!c.json().is_boolean()) c.expected("true or false");
+      scene.generator.conform = c.json().get<bool>();
+    }
+    if (g.has("boundary_ratio")) {
+      const Node r = g.child("boundary_ratio");
+      const double ratio = r.number();
+      if (!(ratio >= 1)) r.expected("a number >= 1");
+      scene.generator.boundaryRatio = ratio;
     }
   }
   if (root.has("grid")) {

@@ -1,3 +1,5 @@
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -53,7 +55,11 @@ void writeSeeds(const SeedSet& seeds, const std::string& path) {
   AtomicFile f(path);
   if (format == SeedFormat::Xyz) {
     for (const auto& p : seeds.points) f.print("{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
-  } else {
+    f.commit();
+    return;
+  }
+  const bool features = !seeds.featureDimension.empty();
+  if (!features) {
     writeDoublePly(f, seeds.points.size(), {"x", "y", "z", "spacing"}, [&](std::size_t i, double* v) {
       const auto& p = seeds.points[i];
       v[0] = p[0];
@@ -61,7 +67,34 @@ void writeSeeds(const SeedSet& seeds, const std::string& path) {
       v[2] = p[2];
       v[3] = seeds.spacing.empty() ? 0.0 : seeds.spacing[i];
     });
+    f.commit();
+    return;
   }
+  // Packed rows: 4 doubles, the dimension byte and 3 ints (little-endian, as this machine).
+  f.write(fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex {}\n"
+                      "property double x\nproperty double y\nproperty double z\nproperty double spacing\n"
+                      "property uchar dimension\nproperty int surface0\nproperty int surface1\n"
+                      "property int surface2\nend_header\n",
+                      kVersion, seeds.points.size()));
+  constexpr std::size_t kRow = 4 * sizeof(double) + 1 + 3 * sizeof(std::int32_t), kRowsPerBlock = 65536;
+  std::vector<char> block(kRow * kRowsPerBlock);
+  std::size_t filled = 0;
+  for (std::size_t i = 0; i < seeds.points.size(); ++i) {
+    char* row = block.data() + filled * kRow;
+    const double v[4] = {seeds.points[i][0], seeds.points[i][1], seeds.points[i][2],
+                         seeds.spacing.empty() ? 0.0 : seeds.spacing[i]};
+    std::memcpy(row, v, sizeof v);
+    row[sizeof v] = char(seeds.featureDimension[i]);
+    std::int32_t ids[3] = {-1, -1, -1};
+    if (!seeds.surfaces.empty())
+      for (int k = 0; k < 3; ++k) ids[k] = std::int32_t(seeds.surfaces[i][k]);
+    std::memcpy(row + sizeof v + 1, ids, sizeof ids);
+    if (++filled == kRowsPerBlock) {
+      f.write(block.data(), filled * kRow);
+      filled = 0;
+    }
+  }
+  f.write(block.data(), filled * kRow);
   f.commit();
 }
 

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <string_view>
 
+#include <fmt/format.h>
+
 #include "files.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/wellspaced.h"
@@ -287,14 +289,16 @@ std::string describeElements(const std::vector<PlyElement>& elements) {
 
 SeedSet readPly(const std::string& path, const std::string& text) {
   const PlyHeader header = parsePlyHeader(path, text);
-  static const char* const kColumns[4] = {"x", "y", "z", "spacing"};
+  constexpr int kColumnCount = 8;
+  static const char* const kColumns[kColumnCount] = {"x",         "y",        "z",        "spacing",
+                                                     "dimension", "surface0", "surface1", "surface2"};
   const PlyElement* vertex = nullptr;
-  int column[4] = {-1, -1, -1, -1};  // the vertex properties x, y, z, spacing
+  int column[kColumnCount] = {-1, -1, -1, -1, -1, -1, -1, -1};  // where each of kColumns is
   for (const auto& e : header.elements) {
     if (e.name != "vertex") continue;
     vertex = &e;
     for (std::size_t i = 0; i < e.properties.size(); ++i)
-      for (int k = 0; k < 4; ++k)
+      for (int k = 0; k < kColumnCount; ++k)
         if (!e.properties[i].isList && e.properties[i].name == kColumns[k]) column[k] = int(i);
     break;
   }
@@ -304,6 +308,10 @@ SeedSet readPly(const std::string& path, const std::string& text) {
   SeedSet seeds;
   seeds.points.resize(vertex->count);
   if (column[3] >= 0) seeds.spacing.resize(vertex->count);
+  if (column[4] >= 0) {
+    seeds.featureDimension.resize(vertex->count);
+    seeds.surfaces.assign(vertex->count, {-1, -1, -1});
+  }
   PlyBody body(path, text, header);
   for (const auto& e : header.elements) {
     const bool isVertex = &e == vertex;
@@ -325,6 +333,15 @@ SeedSet readPly(const std::string& path, const std::string& text) {
             seeds.points[row][k] = v;
           }
         if (int(i) == column[3]) seeds.spacing[row] = v;
+        if (column[4] < 0) continue;
+        if (int(i) == column[4]) {
+          if (!(v == 0 || v == 1 || v == 2 || v == 3))
+            throw InputError(path + ": vertex " + std::to_string(row) +
+                             ": expected a dimension 0, 1, 2 or 3, got " + fmt::format("{}", v));
+          seeds.featureDimension[row] = std::uint8_t(v);
+        }
+        for (int k = 0; k < 3; ++k)
+          if (int(i) == column[5 + k]) seeds.surfaces[row][k] = int(v);
       }
     }
     if (isVertex) break;  // nothing after the vertices is needed

@@ -15,6 +15,19 @@
 /// - interior tets: Delaunay tets whose circumball lies in the domain, decided conservatively:
 ///   -signedBound(circumcenter) >= circumradius (the paper's bounds ignore boundary effects,
 ///   Section 4.4, i.e. assume exactly this). Radius-edge ratio = circumradius / shortest edge.
+/// - domain tets: Delaunay tets whose centroid lies in the domain (those a restriction by
+///   centroid keeps); of them, the share whose circumcenter lies outside the domain measures how
+///   far Delaunay balls poke out (the boundary pass of Section 4.4 exists to keep it small), and
+///   the depth outside is reported as signedBound(circumcenter) / circumradius (a lower bound of
+///   dist(circumcenter, domain) / R, which can never exceed 1: the vertices on the circumsphere
+///   are in the domain).
+/// - center-inside tets: Delaunay tets whose circumcenter lies in the domain (those the
+///   circumcenter restriction keeps), boundary tets included: their radius-edge ratios are the
+///   mesh's quality up to the boundary.
+/// - boundary seeds (feature dimension 0, 1, 2 in the seed file) are measured against
+///   g_b = g / c, c = generator.boundary_ratio, as the generator placed them, and count as
+///   inside within 1e-9 of the domain's size (they are on the boundary up to rounding); two corners are
+///   exempt from the spacing test (every corner is a seed, however close the next one).
 /// - percentiles are nearest-rank: p-th of N sorted values is the value at rank ceil(p N / 100).
 #pragma once
 
@@ -29,19 +42,18 @@ namespace wellspaced {
 
 /// Where coverage is measured.
 enum class CoverageRegion {
-  /// Probes at least interiorMargin * g(x) from the boundary: the generator places no points on
-  /// the boundary yet (the paper's boundary pass, Section 4.4), so coverage near it is not
-  /// guaranteed.
+  /// Probes at least interiorMargin * g(x) from the boundary: for seed sets made without a
+  /// boundary pass (generator.conform false, or another source), whose coverage near the
+  /// boundary is not guaranteed.
   Interior,
-  /// Probes anywhere in the domain: the guarantee once the boundary pass exists.
+  /// Probes anywhere in the domain, near the boundary too: what the boundary pass guarantees.
   Everywhere
 };
 
 struct CertificateOptions {
   /// Coverage probes to draw; 0: max(100000, 2 * points).
   std::uint64_t probes = 0;
-  /// Interior until the generator has a boundary pass.
-  CoverageRegion coverage = CoverageRegion::Interior;
+  CoverageRegion coverage = CoverageRegion::Everywhere;
   /// Interior probes lie at least this many g(x) from the boundary (by CsgDomain::signedBound).
   double interiorMargin = 2.5;
   /// Seed of the probes' Cranley-Patterson rotation.
@@ -63,6 +75,11 @@ struct DelaunayQuality {
   double sliverDegrees = 0;                ///< the sliver threshold used
   std::uint64_t slivers = 0;               ///< interior tets whose smallest dihedral angle < sliverDegrees
   int maxDegree = 0;                       ///< most edges at a vertex of the restricted mesh (circumcenter rule)
+  std::uint64_t domainTets = 0;            ///< tets whose centroid lies in the domain
+  std::uint64_t outsideCenterTets = 0;     ///< of those, the tets whose circumcenter lies outside it
+  double maxOutsideDepth = 0;              ///< max signedBound(circumcenter) / circumradius over all tets (<= 1)
+  std::uint64_t centerInsideTets = 0;      ///< tets whose circumcenter lies in the domain
+  double centerInsideRadiusEdgeP99 = 0, centerInsideRadiusEdgeMax = 0;  ///< over those
   std::vector<double> radiusEdge;          ///< per interior tet, in tet order (for histograms)
   std::vector<double> minDihedral;         ///< per interior tet, degrees
 };
@@ -84,6 +101,7 @@ struct Certificate {
   double spacingRatio = 0;                 ///< capped at 2: exact whenever below 2
   std::array<int, 2> closestPair{-1, -1};  ///< a pair attaining it (smallest indices on ties); -1 at the cap
   std::uint64_t conflictingPoints = 0;     ///< points with another closer than min(g(p), g(q))
+  std::uint64_t closeCornerPairs = 0;      ///< pairs of corners (dimension 0) closer than that: exempt
 
   CoverageRegion coverageRegion = CoverageRegion::Interior;
   double interiorMargin = 0;
@@ -109,9 +127,11 @@ struct Certificate {
 /// @brief Certify a seed set (from any source) against a scene's spacing.
 /// @param scene a 3D scene, prepared (prepareSpacing) with `prepared`
 /// @param points the seeds
-/// @throw InputError for a 2D scene (dimension 3 only so far)
+/// @param featureDimension per point, 0..3 (empty: all interior), as SeedSet::featureDimension:
+///        points of dimension 0..2 are measured against g / generator.boundary_ratio
+/// @throw InputError for a 2D scene (dimension 3 only so far), or featureDimension of another size
 Certificate certify(const Scene& scene, const Report& prepared, const std::vector<Point3>& points,
-                    const CertificateOptions& options);
+                    const CertificateOptions& options, const std::vector<std::uint8_t>& featureDimension = {});
 
 /// @brief The coverage probes of the file's definition, in sequence order.
 /// @param scene a 3D scene, prepared with `prepared`

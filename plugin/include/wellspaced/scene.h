@@ -26,6 +26,9 @@ struct GeneratorSettings {
   double beta = 0.4;          ///< target Lipschitz constant, in (0, sqrt(2) - 1)
   LipschitzMode lipschitz = LipschitzMode::Scale;
   int oversampling = 2;       ///< L: L^D stratified candidates per octree leaf, in [1, 16]
+  bool conform = true;        ///< run the boundary pass: seeds on corners, creases, surfaces first
+  /// c >= 1: boundary seeds use g_b = g / c, which is (alpha_g / c)-Lipschitz (the paper's 4.4)
+  double boundaryRatio = 1;
 };
 
 struct GridSettings {
@@ -59,8 +62,9 @@ struct Scene {
   std::vector<PlummerTerm> plummerTerms;  ///< in the order of the file
 };
 
-/// @brief Parse a scene from JSON text (comments allowed), with the spec's nodes and the
-/// extensions `hessian` and `samples` (see the README), whose data files are read here.
+/// @brief Parse a scene from JSON text (comments allowed), with the spec's nodes, the
+/// extensions `hessian` and `samples` (see the README), whose data files are read here, and
+/// `feature_size`, and the generator keys `conform` and `boundary_ratio`.
 /// @param text the document
 /// @param file the name used in messages; relative data file names start in its folder
 /// @throw InputError "FILE: /json/path: expected ..., got ..." for every violation of the format,

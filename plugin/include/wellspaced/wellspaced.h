@@ -44,6 +44,29 @@ struct PlummerTermReport {
   std::string summary;       ///< the same in one sentence with the numbers
 };
 
+/// A surface of the domain's CSG that seeds can lie on: the index a host mesher gets per seed
+/// (CGAL Mesh_3's surface patch index, a Gmsh physical surface). Boxes have six (faces -x, +x,
+/// -y, +y, -z, +z), spheres one, numbered in the primitives' depth-first order.
+struct SurfaceEntry {
+  int index = 0;
+  int primitive = 0;   ///< the primitive's depth-first index
+  int face = -1;       ///< box face 0..5, -1 for a sphere
+  std::string path;    ///< JSON path of the primitive in the scene file
+};
+
+/// What the boundary pass (the paper's Section 4.4) placed before the interior filter.
+struct BoundaryReport {
+  bool conform = false;                 ///< the pass ran (generator.conform and a 3D scene)
+  std::string skipped;                  ///< why it did not run, when it did not
+  double ratio = 1;                     ///< c: boundary seeds use g_b = g / c ((alpha_g / c)-Lipschitz)
+  std::array<std::uint64_t, 4> pointsByDimension{};  ///< corners, crease, surface, interior seeds
+  std::uint64_t creaseCurves = 0;       ///< crease pieces found from the CSG
+  std::uint64_t creaseCandidates = 0, surfaceCandidates = 0;
+  std::uint64_t surfaceCellsUnresolved = 0;  ///< surface cells at the depth limit (0: 1-sample on surfaces)
+  double seconds = 0;
+  std::vector<SurfaceEntry> surfaces;   ///< the table behind the seeds' surface indices
+};
+
 /// What `generate --report` writes (the spec's "Report"), with how alpha was bounded.
 struct Report {
   std::uint64_t points = 0;
@@ -60,6 +83,14 @@ struct Report {
   int threads = 0;
   std::string formula;         ///< the spacing formula, as understood
   std::vector<PlummerTermReport> plummer;  ///< one per `plummer` term, in the order of the file
+  /// Whether the formula has a `feature_size` term, and what that means, in one sentence.
+  bool usesFeatureSize = false;
+  std::string featureSizeNote;
+  /// Lemma 7's radius-edge bound c delta / (1 - alpha_g delta) with delta = 2 + alpha_g and c the
+  /// boundary ratio (infinity if alpha_g delta >= 1): what every Delaunay tet of the seeds whose
+  /// circumcenter lies in the domain obeys, boundary tets included.
+  double radiusEdgeBound = 0;
+  BoundaryReport boundary;
   PointGenerationStats generation;
   double secondsLipschitz = 0, secondsGrid = 0, secondsWrite = 0, secondsTotal = 0;
 };
@@ -69,6 +100,13 @@ struct SeedSet {
   int dimension = 3;
   std::vector<std::array<double, 3>> points;
   std::vector<double> spacing;  ///< g (the spacing of the conflict test) at each point
+  /// Per point, the dimension of the feature it lies on: 0 corner, 1 crease, 2 surface,
+  /// 3 interior. Empty when unknown (e.g. read from a file without it).
+  std::vector<std::uint8_t> featureDimension;
+  /// Per point (when featureDimension is set), the surface indices (Report::boundary.surfaces)
+  /// of the CSG surfaces it lies on: one for surface seeds, two for crease seeds, up to three for
+  /// corners; -1 fills the rest.
+  std::vector<std::array<int, 3>> surfaces;
   Report report;
 };
 
@@ -100,14 +138,16 @@ enum class SeedFormat { Xyz, Ply };
 SeedFormat seedFormatFor(const std::string& path);
 
 /// @brief Write seeds: `.xyz` one "x y z" line per point (%.17g), `.ply` binary little-endian
-/// with double x, y, z and a double `spacing` property. Written to a temporary file in the same
+/// with double x, y, z and a double `spacing` property, and when the set has feature dimensions,
+/// `uchar dimension` and `int surface0, surface1, surface2` (see SeedSet). Written to a temporary file in the same
 /// folder and renamed, so a failed run leaves no partial file.
 /// @throw InputError if the file cannot be written (message names it)
 void writeSeeds(const SeedSet& seeds, const std::string& path);
 
 /// @brief Read seeds written by anyone: `.xyz` (the first three numbers of each line; blank and
 /// '#' lines skipped) or `.ply` (ASCII or binary of either endianness; a `vertex` element with
-/// x, y, z of any numeric type, and `spacing` if present). Points only: report is left empty.
+/// x, y, z of any numeric type, and `spacing`, `dimension` (0..3) and `surface0..2` if present).
+/// Points and those properties only: report is left empty.
 /// @throw InputError naming the file (and line) for anything else, e.g. "seeds.ply: expected a
 ///        PLY vertex element with x, y, z properties, got element vertex with a, b, c"
 SeedSet readSeeds(const std::string& path);

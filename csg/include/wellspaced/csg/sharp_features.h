@@ -53,8 +53,9 @@ struct SharpFeatures {
 
 /// @brief Find the corners and crease curves of the domain's boundary.
 /// @param domain a 3D CSG of boxes and spheres
-/// @param relativeTolerance tolerance relative to the domain's size for merging corners and for
-///        the wedge test's offset
+/// @param relativeTolerance tolerance relative to the domain's size for recognising duplicate
+///        pieces; corners and piece ends closer than max(it, 1e-7) of the size are one point
+///        (tangent crossings are accurate to about the square root of the rounding only)
 SharpFeatures findSharpFeatures(const CsgDomain<3>& domain, double relativeTolerance = 1e-9);
 
 }  // namespace wellspaced

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "wellspaced/csg/vec.h"
 
 namespace wellspaced {
+
+struct FeatureSizeLattice;  // wellspaced/csg/voxelize.h: the domain's local feature size estimate
 
 /// A closed interval [lo, hi] of spacing values.
 struct Interval {
@@ -33,9 +36,9 @@ class SpacingField {
   /// Sound Lipschitz constant of value() restricted to the closed box. Under `min`, a child that
   /// provably never attains the minimum in the box does not count.
   virtual double lipschitz(const AABB<D>& box) const = 0;
-  /// The largest distance to the domain boundary at which some `boundary` term of this field can
-  /// decide value() at a point of box, when values above `cap` cannot matter to the caller
-  /// (infinity: no cap). 0 when there is no boundary term. This sizes the distance grid's band.
+  /// The largest distance to the domain boundary at which some `boundary` or `feature_size` term
+  /// of this field can decide value() at a point of box, when values above `cap` cannot matter to
+  /// the caller (infinity: no cap). 0 when there is no such term. This sizes the grids' bands.
   virtual double boundaryReach(const AABB<D>& box, double cap) const = 0;
   /// Give every `boundary` term its distance source (before any evaluation).
   virtual void bindBoundary(const std::shared_ptr<const BoundaryDistance<D>>& distance) = 0;
@@ -44,6 +47,17 @@ class SpacingField {
   /// Smallest `size` (mu) among the `boundary` terms, times the scale factors above; infinity if
   /// none. Used to choose the default voxel size.
   virtual double smallestBoundarySize() const = 0;
+  /// Whether the formula contains a `feature_size` term: it then needs bindFeatureSize before
+  /// evaluation, and its spacing follows the domain's local feature size. (The three feature-size
+  /// methods default to a formula without such a term; `min` and `scale` forward them.)
+  virtual bool usesFeatureSize() const { return false; }
+  /// Give every `feature_size` term the domain's local feature size estimate (before any
+  /// evaluation); each term derives its own graded grid from it.
+  virtual void bindFeatureSize(const std::shared_ptr<const FeatureSizeLattice>& lfs) { (void)lfs; }
+  /// Smallest size / fraction among the `feature_size` terms: the local feature size below which
+  /// a term is at its size (scale factors above scale both, so they do not change it); infinity
+  /// if none. Used to choose the default voxel size.
+  virtual double featureSizeFloor() const { return std::numeric_limits<double>::infinity(); }
   /// A one-line human-readable form, e.g. "min(constant 0.05, point(size 0.002, grading 0.3))".
   virtual std::string describe() const = 0;
 };
@@ -85,6 +99,34 @@ FieldPtr<3> makeTetrahedronFeature(const std::array<Vec<3>, 4>& vertices, double
 /// without it ([size, infinity) and grading).
 template <int D>
 FieldPtr<D> makeBoundaryFeature(double size, double grading);
+
+/// @brief `feature_size` (3D): the domain's local feature size as a basic feature,
+/// max(size, lfs^(x)), where lfs^ is the lower grading-Lipschitz envelope of fraction * lfs:
+/// lfs^(x) = min_y (fraction * lfs(y) + grading * |x - y|), with lfs the estimate of
+/// estimateFeatureSize (lfs = distance to the boundary + distance to the medial axis: t/2 across a
+/// slab of thickness t, R in a ball of radius R), bound later by bindFeatureSize.
+///
+/// Computed on the lattice of the estimate: the envelope by chamfer sweeps (26 neighbours, path
+/// lengths h, h sqrt 2, h sqrt 3; a path is no shorter than the segment, so it is never below the
+/// exact envelope), clamped to min(fraction, grading) *
+/// reach (so that beyond the band, where lfs >= reach, the value stays continuous), then
+/// interpolated trilinearly. Points outside the domain carry no estimate and take the envelope's
+/// value from those inside.
+///
+/// Error: the estimate's (about a voxel of lfs, see estimateFeatureSize) times fraction, plus the
+/// interpolation's. Lipschitz: neighbouring lattice values differ by at most grading * h, so the
+/// interpolant's gradient is at most sqrt(3) grading (at an envelope's apex; about grading where
+/// it is smooth). lipschitz(box) is the exact largest gradient norm of the interpolant over the
+/// cells the box meets, and bounds(box) their smallest and largest lattice values (per cell for
+/// small boxes, per 8^3 blocks and coarser levels for large ones): both sound for the function
+/// evaluated, including where the band meets the rest of space.
+///
+/// Before bindFeatureSize value() throws std::logic_error, bounds() is [size, infinity) and
+/// lipschitz() infinity. boundaryReach(box, cap) = cap / min(fraction, grading): the value is at
+/// least min(fraction, grading) * dist(x, boundary) (lfs >= dist, and the envelope keeps that).
+/// @param size mu > 0 (length units); @param fraction k in (0, 1]; @param grading >= 0
+/// @throw std::invalid_argument for other values
+FieldPtr<3> makeFeatureSizeField(double size, double fraction, double grading);
 
 /// `plummer`: ls(r) = a N^(-1/3) (4 pi / 3)^(1/3) (1 + (r/a)^2)^(5/6), r = ||x - center||.
 /// @param stars N > 0; @param scale a > 0 (the Plummer radius)

@@ -36,9 +36,14 @@ struct PointGenerationStats {
   std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
   std::uint64_t tiles = 0;               ///< tiles of the parallel filter
   int tileLevel = 0;
+  std::uint64_t haloSeeds = 0;           ///< seeds loaded from neighbour tiles (and fixed ones), summed over tiles
   double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
   double secondsOctree = 0;
-  double secondsFilter = 0;              ///< oversampling and filtering
+  double secondsFilter = 0;              ///< oversampling and filtering (wall clock)
+  double secondsMerge = 0;               ///< gathering the tiles' seeds into the result
+  double cpuSecondsCandidates = 0;       ///< of the filter, summed over workers: drawing and ordering candidates
+  double cpuSecondsHalo = 0;             ///< ... loading the neighbours' seeds
+  double cpuSecondsSelect = 0;           ///< ... the greedy independent set
 };
 
 /// Seeds placed before the filter (e.g. on the domain's boundary): candidates conflict with them

@@ -8,8 +8,9 @@
 
 namespace wellspaced {
 
-/// Deepest tree level; each coordinate has kMaxLevel bits (3 * 20 + 1 <= 64 for keys in 3D).
-constexpr int kMaxTreeLevel = 20;
+/// Deepest tree level; each coordinate has kMaxTreeLevel bits, so a 3D code takes 57 bits and
+/// an octree leaf (code, level, inside) packs into 64.
+constexpr int kMaxTreeLevel = 19;
 
 namespace detail {
 inline std::uint64_t spreadBits3(std::uint64_t v) {

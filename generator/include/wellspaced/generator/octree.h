@@ -1,6 +1,7 @@
 /// @file octree.h
 /// @brief A 2:1-balanced hierarchical tree (quadtree in 2D, octree in 3D) whose leaf sizes track
-///        a spacing function g, with the leaves fully outside the domain dropped.
+///        a spacing function g, with the leaves fully outside the domain dropped; built level by
+///        level in parallel on sorted (linear) node lists, optionally for one block at a time.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include "wellspaced/csg/csg_tree.h"
 #include "wellspaced/csg/vec.h"
 #include "wellspaced/errors.h"
+#include "wellspaced/fields/spacing_field.h"
 #include "wellspaced/generator/morton.h"
 
 namespace wellspaced {
@@ -18,27 +20,75 @@ struct OctreeOptions {
   int oversampling = 2;            ///< L: a leaf of side s is split while min g over it < sqrt(D) s / L
   std::uint64_t maxLeaves = 1'000'000'000;  ///< refuse (LimitError) before exceeding this
   int threads = 0;                 ///< 0: all cores (the tree never depends on it)
+  /// Build only the leaves inside the node (blockLevel, blockCode: Morton code at that level),
+  /// exactly the global tree's leaves there (see BalancedOctree); level 0: the whole tree.
+  /// At most coarsestLeafLevel(), so that no leaf is larger than the block.
+  int blockLevel = 0;
+  std::uint64_t blockCode = 0;
 };
 
-/// A leaf, identified by its level and the Morton code of its lower corner at kMaxTreeLevel.
+/// A leaf, identified by its level and the Morton code of its lower corner at kMaxTreeLevel;
+/// 8 bytes (the leaves are the tree's memory).
 struct OctreeLeaf {
-  std::uint64_t code = 0;
-  std::uint8_t level = 0;
-  bool inside = false;  ///< provably inside the domain (no membership test needed for its points)
+  std::uint64_t code : 3 * kMaxTreeLevel;
+  std::uint64_t level : 5;
+  std::uint64_t inside : 1;  ///< provably inside the domain (no membership test needed for its points)
+};
+static_assert(sizeof(OctreeLeaf) == 8, "an octree leaf packs into 64 bits");
+
+/// What a build did (counts are of the build: with a block, of the block and its halo).
+struct OctreeStats {
+  std::uint64_t leaves = 0;            ///< kept leaves (inside or crossing the domain)
+  std::uint64_t internalNodes = 0;     ///< split nodes, the balance's included
+  std::uint64_t balanceNodes = 0;      ///< nodes split by the 2:1 balance only
+  std::uint64_t balanceSplits = 0;     ///< leaves created by the balance: balanceNodes * (2^D - 1)
+  std::uint64_t unresolvedLeaves = 0;  ///< leaves at kMaxTreeLevel the split rule would still split
+  std::uint64_t boundEvaluations = 0;  ///< calls of the bound of g (uniform blocks need none)
+  std::uint64_t forcedSplits = 0;      ///< nodes split because an ancestor's upper bound proved it
+  std::uint64_t classifications = 0;   ///< box classifications against the domain
+  int depth = 0;                       ///< deepest leaf level
+  int coarsestLeafLevel = 0;           ///< every leaf is at this level or deeper
+  double secondsSplit = 0;             ///< the split rule (bounds and classification)
+  double secondsBalance = 0;
+  double secondsLeaves = 0;            ///< writing the leaves in Morton order
 };
 
+/// @brief The tree. Definitions (every node is a cube at a level l with side rootSide / 2^l):
+/// - class(node): the domain's box classification, inherited from the parent when the parent is
+///   Inside or Outside (a hierarchy of the same sound classification, so children of an Inside
+///   node need no test);
+/// - split rule: a node that is not Outside is split while a sound lower bound of g over it is
+///   below sqrt(D) s / L (each of its L^D cells then has a diameter <= g anywhere in it);
+/// - 2:1 balance: the least set of split nodes containing the split rule's and closed under:
+///   for a split node n at level k >= 1, each child A of n that is not Outside and each cell C of
+///   level k + 1 sharing a face, edge or corner with A, the level-(k-1) node containing C is split
+///   unless it is Outside (and the parent of a split node is split). Leaves that touch and are
+///   not Outside then differ by at most one level;
+/// - the leaves: children of split nodes that are neither split nor Outside, in Morton order.
+/// The rules are unary (each consequence follows from one split node), so the balanced set is
+/// unique, the same for any evaluation order or thread count, and local: a balance-split node at
+/// level j shares a face, edge or corner with (or is) the level-j ancestor of the rule-split
+/// node it follows from. That is what makes a block build (OctreeOptions::blockLevel) exact.
 template <int D>
 class BalancedOctree {
  public:
   /// Sound lower bound of g over a closed box.
   using LowerBound = std::function<double(const AABB<D>&)>;
 
-  /// @brief Build the tree over the cube of side domain.bounds().maxExtent() at bounds().lo.
-  /// Split rule (the 1-sample guarantee): a leaf of side s is split while lowerBound(leaf) <
-  /// sqrt(D) * s / L, so each of its L^D cells has a diameter <= g anywhere in it. Then the tree
-  /// is 2:1 balanced (leaves sharing a face, edge or corner differ by at most one level; leaves
-  /// outside the domain are exempt) and the outside leaves are dropped.
+  /// @brief Build the tree of g = scale * field over the cube of side domain.bounds().maxExtent()
+  /// at bounds().lo. The field's sound bounds [lo, hi] over a node decide its whole subtree where
+  /// they can: levels whose threshold exceeds hi split without evaluation, and when lo reaches the
+  /// threshold of the first other level, the nodes there are leaves (uniform blocks). This equals
+  /// the per-node rule when the bounds are inclusion-monotone (a sub-box's lo is no lower), as the
+  /// formula's bounds are; otherwise it is still sound (g >= lo over the block).
+  /// @param scale the factor of the spacing (> 0)
   /// @throw LimitError if more than options.maxLeaves leaves would be needed
+  /// @throw std::invalid_argument if options.blockLevel is above coarsestLeafLevel() or the block
+  ///        code is not a node of that level
+  BalancedOctree(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                 const OctreeOptions& options);
+  /// @brief The same with only a lower bound of g, evaluated at every node (no uniform blocks).
+  /// @throw LimitError, std::invalid_argument as above
   BalancedOctree(const CsgDomain<D>& domain, const LowerBound& gLowerBound, const OctreeOptions& options);
 
   const std::vector<OctreeLeaf>& leaves() const { return leaves_; }  ///< in Morton order
@@ -51,18 +101,23 @@ class BalancedOctree {
   /// Index of the kept leaf containing x, or -1 (outside the kept leaves).
   long findLeaf(const Vec<D>& x) const;
   /// Leaves at kMaxTreeLevel that the split rule would still have split (0 normally).
-  std::uint64_t unresolvedLeaves() const { return unresolved_; }
+  std::uint64_t unresolvedLeaves() const { return stats_.unresolvedLeaves; }
   /// Leaves created by the balance step (beyond those the split rule made).
-  std::uint64_t balanceSplits() const { return balanceSplits_; }
-  int depth() const { return depth_; }
+  std::uint64_t balanceSplits() const { return stats_.balanceSplits; }
+  int depth() const { return stats_.depth; }
+  /// Every leaf is at this level or deeper: g's upper bound over the root box is below the split
+  /// threshold of every coarser level. Blocks (OctreeOptions::blockLevel) go up to this level.
+  int coarsestLeafLevel() const { return stats_.coarsestLeafLevel; }
+  const OctreeStats& stats() const { return stats_; }
 
  private:
+  template <class Bounds>
+  void build(const CsgDomain<D>& domain, const Bounds& bounds, bool monotoneBounds, const OctreeOptions& options);
+
   Vec<D> rootLo_;
   double rootSide_ = 1;
   std::vector<OctreeLeaf> leaves_;
-  std::uint64_t unresolved_ = 0;
-  std::uint64_t balanceSplits_ = 0;
-  int depth_ = 0;
+  OctreeStats stats_;
 };
 
 }  // namespace wellspaced

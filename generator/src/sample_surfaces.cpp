@@ -1,0 +1,542 @@
+#include "wellspaced/generator/sample_surfaces.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "format_count.h"
+#include "seed_index.h"
+#include "wellspaced/errors.h"
+#include "wellspaced/generator/random.h"
+
+namespace wellspaced {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// A primitive surface patch with an exact map from [0, 1]^2: a box face (affine) or a cube face
+/// radially projected onto a sphere. (s, t) runs along uAxis and vAxis, the two axes after `axis`.
+struct Patch {
+  SurfaceId surface;
+  const CsgNode<3>* primitive = nullptr;
+  bool sphere = false;
+  int axis = 0;       ///< the face's normal axis
+  double side = 1;    ///< -1 or +1: the face's side along the axis (its outward normal)
+  int uAxis = 1, vAxis = 2;
+  int index = 0;      ///< position in the patch list
+  std::uint64_t key = 0;  ///< primitive id * 6 + face (cube face for spheres): hashed for its cells
+
+  /// The exact surface point at parameters (s, t) in [0, 1]^2.
+  Vec<3> point(double s, double t) const {
+    if (sphere) {
+      const Vec<3> q = cubePoint(s, t);
+      return primitive->center + (primitive->radius / norm(q)) * q;
+    }
+    const AABB<3>& b = primitive->box;
+    Vec<3> x;
+    x[axis] = side > 0 ? b.hi[axis] : b.lo[axis];
+    // min: lo + s (hi - lo) can round past hi.
+    x[uAxis] = std::min(b.hi[uAxis], b.lo[uAxis] + s * (b.hi[uAxis] - b.lo[uAxis]));
+    x[vAxis] = std::min(b.hi[vAxis], b.lo[vAxis] + t * (b.hi[vAxis] - b.lo[vAxis]));
+    return x;
+  }
+  /// The primitive's outward unit normal at a point x = point(s, t).
+  Vec<3> normal(double s, double t) const {
+    if (sphere) {
+      const Vec<3> q = cubePoint(s, t);
+      return (1 / norm(q)) * q;
+    }
+    Vec<3> n;
+    n[axis] = side;
+    return n;
+  }
+  /// The point of the cube face [-1, 1]^3 at parameters (s, t).
+  Vec<3> cubePoint(double s, double t) const {
+    Vec<3> q;
+    q[axis] = side;
+    q[uAxis] = -1 + 2 * s;
+    q[vAxis] = -1 + 2 * t;
+    return q;
+  }
+  /// Lengths of the parameter axes on the surface before any projection (box: the face's extents;
+  /// sphere: the cube face's side 2 times the radius).
+  double uLength() const { return sphere ? 2 * primitive->radius : primitive->box.extent()[uAxis]; }
+  double vLength() const { return sphere ? 2 * primitive->radius : primitive->box.extent()[vAxis]; }
+};
+
+std::vector<Patch> makePatches(const CsgDomain<3>& domain) {
+  std::vector<Patch> patches;
+  for (const CsgNode<3>* p : domain.primitives())
+    for (int face = 0; face < 6; ++face) {
+      Patch patch;
+      patch.primitive = p;
+      patch.sphere = p->op == CsgOp::Sphere;
+      patch.surface = {p->primitiveId, patch.sphere ? -1 : face};
+      patch.axis = face / 2;
+      patch.side = face % 2 ? 1 : -1;
+      patch.uAxis = (patch.axis + 1) % 3;
+      patch.vAxis = (patch.axis + 2) % 3;
+      patch.index = int(patches.size());
+      patch.key = std::uint64_t(p->primitiveId) * 6 + std::uint64_t(face);
+      // A face of zero area bounds nothing.
+      if (!patch.sphere && !(patch.uLength() * patch.vLength() > 0)) continue;
+      patches.push_back(patch);
+    }
+  return patches;
+}
+
+/// A cell of a patch's parameter square [s0, s1] x [t0, t1] (dyadic, so exact).
+struct Cell {
+  double s0 = 0, s1 = 1, t0 = 0, t1 = 1;
+  std::uint64_t hash = 0;
+  int depth = 0;
+  bool clear = false;  ///< wholly on the boundary, by the test of clearOfOtherSurfaces (inherited)
+};
+
+/// A box that provably contains the cell's image (grown by `margin` for rounding and the offsets of
+/// the two-sided test), and a sound upper bound of the image's diameter.
+struct CellImage {
+  AABB<3> box;
+  double diameter = 0;
+};
+
+/// The smallest |y| for y in [a, b].
+double smallestMagnitude(double a, double b) { return a <= 0 && b >= 0 ? 0 : std::min(std::abs(a), std::abs(b)); }
+
+CellImage cellImage(const Patch& p, const Cell& c, double margin) {
+  const double ds = c.s1 - c.s0, dt = c.t1 - c.t0;
+  if (!p.sphere) {
+    // Affine: the image is the rectangle of the corners' images, exactly.
+    AABB<3> box;
+    box.extend(p.point(c.s0, c.t0));
+    box.extend(p.point(c.s1, c.t1));
+    return {box.expanded(margin), std::hypot(ds * p.uLength(), dt * p.vLength())};
+  }
+  // The radial projection q -> q / |q| has Jacobian (I - q q^T / |q|^2) / |q|, of norm 1 / |q|, so
+  // on the (convex) cell it is (1 / min |q|)-Lipschitz; the cell's cube coordinates span 2 ds x 2 dt.
+  // Every image point is thus within r * hypot(ds, dt) / min|q| of the image of the cell's center.
+  const double r = p.primitive->radius;
+  const double qu = smallestMagnitude(-1 + 2 * c.s0, -1 + 2 * c.s1);
+  const double qv = smallestMagnitude(-1 + 2 * c.t0, -1 + 2 * c.t1);
+  const double reach = r * std::hypot(ds, dt) / std::sqrt(1 + qu * qu + qv * qv);
+  const Vec<3> middle = p.point(0.5 * (c.s0 + c.s1), 0.5 * (c.t0 + c.t1));
+  const AABB<3> ball = AABB<3>{p.primitive->center, p.primitive->center}.expanded(r);
+  return {AABB<3>{middle, middle}.expanded(reach).intersection(ball).expanded(margin), 2 * reach};
+}
+
+/// Area of the cell's image (exact: affine, or r^2 times the solid angle the cube-face rectangle
+/// subtends at the center), for the estimate made before the work.
+double cellArea(const Patch& p, const Cell& c) {
+  if (!p.sphere) return (c.s1 - c.s0) * p.uLength() * (c.t1 - c.t0) * p.vLength();
+  auto f = [](double a, double b) { return std::atan(a * b / std::sqrt(1 + a * a + b * b)); };
+  const double a0 = -1 + 2 * c.s0, a1 = -1 + 2 * c.s1, b0 = -1 + 2 * c.t0, b1 = -1 + 2 * c.t1;
+  const double r = p.primitive->radius;
+  return r * r * (f(a1, b1) - f(a0, b1) - f(a1, b0) + f(a0, b0));
+}
+
+struct Candidate {
+  Vec<3> x;
+  double g = 0;
+  std::uint32_t patch = 0;
+  std::uint32_t priority = 0;  ///< hashed; ties go to the earlier generated
+};
+
+/// A cell whose subtree one task refines.
+struct Task {
+  std::uint32_t patch;
+  Cell cell;
+};
+
+/// Refines patches and draws their candidates; each cell depends only on the patch, its path and
+/// the seed, so the candidates do not depend on how the subtrees are shared among threads.
+class PatchSampler {
+ public:
+  PatchSampler(const CsgDomain<3>& domain, const SpacingField<3>& field, double scale, double eps,
+               const SurfaceSamplingOptions& options, double estimatedCells, std::atomic<std::uint64_t>& cellsSoFar)
+      : domain_(domain), field_(field), scale_(scale), eps_(eps), estimatedCells_(estimatedCells), options_(options),
+        cellsSoFar_(cellsSoFar) {}
+  ~PatchSampler() { cellsSoFar_ += unflushed_; }
+
+  /// Refine the cell's subtree; cells at depth `taskDepth` are handed to `tasks` instead when
+  /// tasks is not null.
+  void refine(const Patch& patch, Cell cell, std::vector<Candidate>& out, std::vector<Task>* tasks, int taskDepth) {
+    if (tasks && cell.depth == taskDepth) {
+      tasks->push_back({std::uint32_t(patch.index), cell});
+      return;
+    }
+    const CellImage image = cellImage(patch, cell, eps_);
+    if (!cell.clear) {
+      // signedBound is 1-Lipschitz and 0 on the boundary: Inside / Outside boxes hold no boundary point.
+      if (domain_.classify(image.box) != BoxClass::Boundary) return;
+      if (clearOfOtherSurfaces(patch, image.box)) {
+        // Whether a point is on the boundary is now the same over the cell: test it once.
+        if (!onBoundary(patch, 0.5 * (cell.s0 + cell.s1), 0.5 * (cell.t0 + cell.t1))) return;
+        cell.clear = true;
+      }
+    }
+    const double gLow = scale_ * field_.bounds(image.box).lo;
+    const double target = cell.clear ? gLow : gLow / options_.creaseRefinement;
+    if (image.diameter > target) {
+      if (cell.depth < options_.maxDepth) {
+        // Bisect the longer side on the surface: thin faces get cells of aspect <= 2, not slivers.
+        Cell a = cell, b = cell;
+        a.depth = b.depth = cell.depth + 1;
+        a.hash = mix64(cell.hash ^ 1);
+        b.hash = mix64(cell.hash ^ 2);
+        if ((cell.s1 - cell.s0) * patch.uLength() >= (cell.t1 - cell.t0) * patch.vLength())
+          a.s1 = b.s0 = 0.5 * (cell.s0 + cell.s1);
+        else
+          a.t1 = b.t0 = 0.5 * (cell.t0 + cell.t1);
+        refine(patch, a, out, tasks, taskDepth);
+        refine(patch, b, out, tasks, taskDepth);
+        return;
+      }
+      ++unresolved_;
+    }
+    ++cells_;
+    // The estimate can miss strong grading: refuse once the shared count passes the limit.
+    if (++unflushed_ == kFlush) {
+      unflushed_ = 0;
+      if ((cellsSoFar_ += kFlush) > options_.maxCells) throw refusal(options_, estimatedCells_);
+    }
+    const double s = cell.s0 + unitInterval(mix64(cell.hash ^ 3)) * (cell.s1 - cell.s0);
+    const double t = cell.t0 + unitInterval(mix64(cell.hash ^ 4)) * (cell.t1 - cell.t0);
+    if (!cell.clear && !onBoundary(patch, s, t)) return;
+    const Vec<3> x = patch.point(s, t);
+    out.push_back({x, scale_ * field_.value(x), std::uint32_t(patch.index), std::uint32_t(mix64(cell.hash ^ 0x9e37) >> 32)});
+  }
+  std::uint64_t cells() const { return cells_; }
+  std::uint64_t unresolved() const { return unresolved_; }
+
+  static LimitError refusal(const SurfaceSamplingOptions& options, double estimatedCells) {
+    return LimitError("the surfaces need more than the limit of " + formatCount(double(options.maxCells)) +
+                      " cells (estimated " + formatCount(estimatedCells) + "); coarsen the spacing or raise the limit");
+  }
+
+ private:
+  static constexpr std::uint64_t kFlush = 1024;  ///< cells counted locally between updates of the shared count
+
+  /// Whether every other primitive's membership is the same at all points of the box; the own
+  /// primitive's is too on either side of its surface, so whether a point of the patch in the
+  /// box (offset by eps either way, which stays in the box) is on the boundary is then the same
+  /// for all of them.
+  bool clearOfOtherSurfaces(const Patch& patch, const AABB<3>& box) const {
+    const Vec<3> c = box.center();
+    const double r = box.halfDiagonal();
+    for (const CsgNode<3>* q : domain_.primitives()) {
+      if (q == patch.primitive) continue;
+      if (!patch.sphere && q->op == CsgOp::Box) {
+        if (!boxConstantOnFace(patch, *q, box)) return false;
+      } else if (std::abs(primitiveSignedDistance(*q, c)) <= r) {
+        return false;  // q's surface may cross the box
+      }
+    }
+    return true;
+  }
+  /// For a box q and the box of a cell on a box face: the offset points (w -+ eps, u, v) of the
+  /// cell are in q iff that plane meets q's slab and (u, v) lies in q's rectangle, so q's state
+  /// (inside, on, outside) is the same for all of them when q misses both planes, or the cell's
+  /// rectangle (grown by the margin) lies inside q's, or apart from it along an axis. Exact where
+  /// faces coincide (a face shared inside a union), where the distance test never clears a cell.
+  static bool boxConstantOnFace(const Patch& patch, const CsgNode<3>& q, const AABB<3>& box) {
+    const int a = patch.axis, u = patch.uAxis, v = patch.vAxis;
+    auto inSlab = [&](double y) { return y >= q.box.lo[a] && y <= q.box.hi[a]; };
+    if (!inSlab(box.lo[a]) && !inSlab(box.hi[a])) return true;
+    auto inside = [&](int i) { return box.lo[i] >= q.box.lo[i] && box.hi[i] <= q.box.hi[i]; };
+    auto apart = [&](int i) { return box.hi[i] < q.box.lo[i] || box.lo[i] > q.box.hi[i]; };
+    return (inside(u) && inside(v)) || apart(u) || apart(v);
+  }
+  /// On the boundary iff exactly one side of the surface is in the domain: this drops faces shared
+  /// inside a union and keeps faces that coincide on the boundary.
+  bool onBoundary(const Patch& patch, double s, double t) const {
+    const Vec<3> x = patch.point(s, t);
+    const Vec<3> n = eps_ * patch.normal(s, t);
+    return domain_.contains(x - n) != domain_.contains(x + n);
+  }
+
+  const CsgDomain<3>& domain_;
+  const SpacingField<3>& field_;
+  double scale_, eps_, estimatedCells_;
+  const SurfaceSamplingOptions& options_;
+  std::atomic<std::uint64_t>& cellsSoFar_;
+  std::uint64_t cells_ = 0, unresolved_ = 0, unflushed_ = 0;
+};
+
+/// The leaf count the patches need at least about, from a fixed coarse grid per patch: a leaf of
+/// diameter <= g has area <= g^2 / 2 (a rectangle of diagonal d has area <= d^2 / 2; a sphere
+/// cell's image area is at most its cube area / min|q|^3 times r^2, below the same bound), summed
+/// over the coarse cells that may hold boundary points with the upper bound of g over them.
+double estimateCells(const CsgDomain<3>& domain, const SpacingField<3>& field, double scale,
+                     const std::vector<Patch>& patches, double eps) {
+  constexpr int kCoarse = 16;
+  double total = 0;
+  for (const Patch& p : patches)
+    for (int i = 0; i < kCoarse; ++i)
+      for (int j = 0; j < kCoarse; ++j) {
+        Cell c;
+        c.s0 = double(i) / kCoarse, c.s1 = double(i + 1) / kCoarse;
+        c.t0 = double(j) / kCoarse, c.t1 = double(j + 1) / kCoarse;
+        const AABB<3> box = cellImage(p, c, eps).box;
+        if (domain.classify(box) != BoxClass::Boundary) continue;
+        const double gHigh = scale * field.bounds(box).hi;
+        total += cellArea(p, c) / (0.5 * gHigh * gHigh);
+      }
+  return total;
+}
+
+/// Cells at this bisection depth are refined as separate tasks (up to 256 per patch).
+constexpr int kTaskDepth = 8;
+
+/// A filter tile: a cube of one level over the index's cube, holding a contiguous range of the
+/// candidates (in tile order), and the seeds accepted in it.
+struct Tile {
+  std::uint64_t code = 0;
+  std::size_t begin = 0, end = 0;
+  std::vector<Vec<3>> points;
+  std::vector<double> spacing;
+  std::vector<std::uint32_t> patch;
+};
+
+constexpr int kMaxTileLevel = 19;
+/// Tiles are coarsened until they hold this many candidates on average (or too few tiles remain):
+/// enough that the halo of neighbour seeds is a small share of a tile's index, few enough that
+/// the index stays in cache.
+constexpr std::size_t kCandidatesPerTile = 1024;
+constexpr std::size_t kMinTiles = 64;
+
+/// The greedy maximal independent set of the candidates (the lists, in generation order) with
+/// `lower` placed first, for the order (colour, tile, priority, generation). Tiles are cubes of side
+/// >= the largest g: tiles of the same parity class (of 8 colours) are a side apart, so they cannot
+/// conflict and each colour is filtered in parallel, each tile against the seeds of its finished
+/// neighbours: the same for any thread count. The lists are emptied.
+void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSeeds<3>& lower, const AABB<3>& bounds,
+                      const std::vector<Patch>& patches, const SurfaceSamplingOptions& options, tbb::task_arena& arena,
+                      SurfaceSeeds& out) {
+  // The index's cube must hold every point (LocalSeedIndex clamps cells at its border).
+  AABB<3> region = bounds;
+  double gMax = 0;
+  for (std::size_t i = 0; i < lower.points.size(); ++i) {
+    region.extend(lower.points[i]);
+    gMax = std::max(gMax, lower.spacing[i]);
+  }
+  std::size_t total = 0;
+  for (const auto& list : lists) {
+    total += list.size();
+    for (const Candidate& c : list) {
+      region.extend(c.x);
+      gMax = std::max(gMax, c.g);
+    }
+  }
+  const double rootSide = std::max(region.maxExtent(), 1e-300);
+  auto side = [&](int level) { return rootSide / double(std::uint64_t{1} << level); };
+  int fineLevel = 0;
+  while (fineLevel < kMaxTileLevel && side(fineLevel + 1) >= gMax) ++fineLevel;
+  auto codeAt = [&](const Vec<3>& x, int level) {
+    const long last = (long(1) << level) - 1;
+    ICoord<3> c;
+    for (int i = 0; i < 3; ++i)
+      c[i] = std::uint32_t(std::clamp(long(std::floor((x[i] - region.lo[i]) / side(level))), 0L, last));
+    return mortonEncode<3>(c);
+  };
+  std::vector<std::uint64_t> codes;
+  codes.reserve(total);
+  for (const auto& list : lists)
+    for (const Candidate& c : list) codes.push_back(codeAt(c.x, fineLevel));
+  std::vector<std::uint64_t> sorted = codes;
+  arena.execute([&] { tbb::parallel_sort(sorted.begin(), sorted.end()); });
+  // A coarser tile is a run of finer ones in Morton order.
+  auto tilesAt = [&](int level) {
+    const int shift = 3 * (fineLevel - level);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < sorted.size(); ++i) n += i == 0 || (sorted[i] >> shift) != (sorted[i - 1] >> shift);
+    return n;
+  };
+  int tileLevel = fineLevel;
+  std::size_t tileCount = tilesAt(tileLevel);
+  while (tileLevel > 0 && total < tileCount * kCandidatesPerTile) {
+    const std::size_t coarser = tilesAt(tileLevel - 1);
+    if (coarser < kMinTiles) break;
+    --tileLevel;
+    tileCount = coarser;
+  }
+  const int shift = 3 * (fineLevel - tileLevel);
+  std::vector<Tile> tiles;
+  tiles.reserve(tileCount);
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    const std::uint64_t code = sorted[i] >> shift;
+    if (tiles.empty() || tiles.back().code != code) {
+      if (!tiles.empty()) tiles.back().end = i;
+      tiles.push_back({code, i, i, {}, {}, {}});
+    }
+  }
+  if (!tiles.empty()) tiles.back().end = sorted.size();
+  std::vector<std::uint64_t>().swap(sorted);
+  auto findTile = [&](std::uint64_t code) -> long {
+    auto it = std::lower_bound(tiles.begin(), tiles.end(), code, [](const Tile& t, std::uint64_t c) { return t.code < c; });
+    return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
+  };
+  // Into tile order, each tile's candidates in generation order.
+  std::vector<Candidate> candidates(total);
+  {
+    std::vector<std::size_t> next(tiles.size());
+    for (std::size_t t = 0; t < tiles.size(); ++t) next[t] = tiles[t].begin;
+    std::size_t k = 0;
+    long t = -1;
+    for (auto& list : lists) {
+      for (const Candidate& c : list) {
+        const std::uint64_t code = codes[k++] >> shift;
+        if (t < 0 || tiles[std::size_t(t)].code != code) t = findTile(code);  // neighbours mostly share a tile
+        candidates[next[std::size_t(t)]++] = c;
+      }
+      std::vector<Candidate>().swap(list);
+    }
+  }
+  std::vector<std::uint64_t>().swap(codes);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> lowerByTile(lower.points.size());
+  for (std::uint32_t i = 0; i < lower.points.size(); ++i) lowerByTile[i] = {codeAt(lower.points[i], tileLevel), i};
+  std::sort(lowerByTile.begin(), lowerByTile.end());
+
+  auto filterTile = [&](Tile& tile) {
+    // Stable: equal priorities keep the generation order, so the order is total.
+    std::stable_sort(candidates.begin() + long(tile.begin), candidates.begin() + long(tile.end),
+                     [](const Candidate& a, const Candidate& b) { return a.priority < b.priority; });
+    // The lower seeds and the neighbours' seeds within the largest g of the tile.
+    LocalSeedIndex<3> index(region.lo, rootSide);
+    const ICoord<3> tc = mortonDecode<3>(tile.code);
+    AABB<3> box;
+    for (int i = 0; i < 3; ++i) {
+      box.lo[i] = region.lo[i] + side(tileLevel) * tc[i];
+      box.hi[i] = box.lo[i] + side(tileLevel);
+    }
+    const AABB<3> halo = box.expanded(gMax);
+    for (int offset = 0; offset < 27; ++offset) {
+      ICoord<3> n = tc;
+      bool valid = true, self = true;
+      for (int i = 0, o = offset; i < 3; ++i, o /= 3) {
+        const long c = long(tc[i]) + (o % 3) - 1;
+        valid = valid && c >= 0 && c < (long(1) << tileLevel);
+        self = self && (o % 3) == 1;
+        n[i] = std::uint32_t(c);
+      }
+      if (!valid) continue;
+      const std::uint64_t code = mortonEncode<3>(n);
+      for (auto it = std::lower_bound(lowerByTile.begin(), lowerByTile.end(), std::make_pair(code, 0u));
+           it != lowerByTile.end() && it->first == code; ++it)
+        if (halo.contains(lower.points[it->second])) index.insert(lower.points[it->second], lower.spacing[it->second]);
+      const long nt = self ? -1 : findTile(code);
+      if (nt < 0) continue;
+      const Tile& other = tiles[std::size_t(nt)];
+      for (std::size_t k = 0; k < other.points.size(); ++k)
+        if (halo.contains(other.points[k])) index.insert(other.points[k], other.spacing[k]);
+    }
+    for (std::size_t k = tile.begin; k < tile.end; ++k) {
+      const Candidate& c = candidates[k];
+      if (index.conflicts(c.x, c.g)) continue;
+      index.insert(c.x, c.g);
+      tile.points.push_back(c.x);
+      tile.spacing.push_back(c.g);
+      tile.patch.push_back(c.patch);
+    }
+  };
+  std::array<std::vector<std::size_t>, 8> byColour;
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    const ICoord<3> c = mortonDecode<3>(tiles[t].code);
+    byColour[(c[0] & 1) | (c[1] & 1) << 1 | (c[2] & 1) << 2].push_back(t);
+  }
+  for (const auto& list : byColour)
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) { filterTile(tiles[list[i]]); },
+                        tbb::simple_partitioner());
+    });
+
+  if (options.keepCandidates)
+    for (const Candidate& c : candidates) out.candidatePoints.push_back(c.x);
+  for (const Tile& tile : tiles) {
+    out.seeds.points.insert(out.seeds.points.end(), tile.points.begin(), tile.points.end());
+    out.seeds.spacing.insert(out.seeds.spacing.end(), tile.spacing.begin(), tile.spacing.end());
+    for (std::uint32_t p : tile.patch) out.surface.push_back(patches[p].surface);
+  }
+}
+
+}  // namespace
+
+SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& field, double scale,
+                            const FixedSeeds<3>& lower, const SurfaceSamplingOptions& options) {
+  if (lower.points.size() != lower.spacing.size())
+    throw std::invalid_argument("lower seeds: " + std::to_string(lower.points.size()) + " points but " +
+                                std::to_string(lower.spacing.size()) + " spacing values");
+  if (!(scale > 0) || !std::isfinite(scale))
+    throw std::invalid_argument("surface sampling: expected a positive finite scale, got " + std::to_string(scale));
+  if (!(options.relativeTolerance > 0) || !(options.relativeTolerance < 1e-3))
+    throw std::invalid_argument("surface sampling: expected a relative tolerance in (0, 1e-3), got " +
+                                std::to_string(options.relativeTolerance));
+  if (!(options.creaseRefinement >= 1) || !std::isfinite(options.creaseRefinement))
+    throw std::invalid_argument("surface sampling: expected a crease refinement >= 1, got " +
+                                std::to_string(options.creaseRefinement));
+  SurfaceSeeds out;
+  const AABB<3>& bounds = domain.bounds();
+  if (bounds.empty()) return out;
+  const double eps = options.relativeTolerance * bounds.maxExtent();
+  const std::vector<Patch> patches = makePatches(domain);
+  out.patches = patches.size();
+
+  out.estimatedCells = estimateCells(domain, field, scale, patches, eps);
+  if (out.estimatedCells > double(options.maxCells))
+    throw LimitError("the surfaces need about " + formatCount(out.estimatedCells) + " cells, more than the limit " +
+                     formatCount(double(options.maxCells)) + "; coarsen the spacing or raise the limit");
+
+  // 1. Refinement and candidates: the top of every patch here, its subtrees in parallel tasks.
+  auto t0 = std::chrono::steady_clock::now();
+  std::atomic<std::uint64_t> cellsSoFar{0};
+  const std::uint64_t seedHash = mix64(options.seed ^ 0x5ca1ab1e);
+  std::vector<Task> tasks;
+  // The candidates in generation order: the cells refined here, then those of each task.
+  std::vector<std::vector<Candidate>> lists(1);
+  {
+    PatchSampler top(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
+    for (const Patch& patch : patches) {
+      Cell root;
+      root.hash = mix64(seedHash ^ mix64(patch.key));
+      top.refine(patch, root, lists[0], &tasks, kTaskDepth);
+    }
+    out.cells += top.cells();
+    out.unresolvedCells += top.unresolved();
+  }
+  lists.resize(1 + tasks.size());
+  std::vector<std::uint64_t> cells(tasks.size()), unresolved(tasks.size());
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t k) {
+      PatchSampler sampler(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
+      sampler.refine(patches[tasks[k].patch], tasks[k].cell, lists[1 + k], nullptr, 0);
+      cells[k] = sampler.cells();
+      unresolved[k] = sampler.unresolved();
+    });
+  });
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    out.cells += cells[k];
+    out.unresolvedCells += unresolved[k];
+  }
+  if (out.cells > options.maxCells) throw PatchSampler::refusal(options, out.estimatedCells);
+  for (const auto& list : lists) out.candidates += list.size();
+  out.secondsRefine = secondsSince(t0);
+
+  // 2. The filter.
+  t0 = std::chrono::steady_clock::now();
+  filterCandidates(lists, lower, bounds, patches, options, arena, out);
+  out.secondsFilter = secondsSince(t0);
+  return out;
+}
+
+}  // namespace wellspaced

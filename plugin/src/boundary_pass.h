@@ -1,0 +1,37 @@
+/// @file boundary_pass.h
+/// @brief The paper's Section 4.4 for CSG domains: seeds on the boundary first, by dimension —
+///        every corner, a g_b-spaced set along each crease, then on the surfaces — so that the
+///        interior filter's candidates are repelled from the boundary by the same conflict rule.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "wellspaced/csg/csg_tree.h"
+#include "wellspaced/fields/spacing_field.h"
+#include "wellspaced/generator/generate_points.h"
+#include "wellspaced/wellspaced.h"
+
+namespace wellspaced {
+
+/// The seeds of the boundary pass, corners first, then crease, then surface seeds.
+struct BoundarySeeds {
+  FixedSeeds<3> seeds;                       ///< positions and g_b at each
+  std::vector<std::uint8_t> dimension;       ///< 0, 1 or 2 per seed
+  std::vector<std::array<int, 3>> surfaces;  ///< surface indices (surfaceTable), -1 filled
+};
+
+/// @brief The surfaces of the domain's primitives with the indices seeds carry.
+std::vector<SurfaceEntry> surfaceTable(const CsgDomain<3>& domain);
+
+/// @brief Place the boundary seeds: exact corners and creases from the CSG (findSharpFeatures),
+/// then the surfaces (sampleSurfaces), each conflicting with all seeds placed before it by
+/// ||p - q|| < min(g_b(p), g_b(q)), g_b = boundaryScale * field.
+/// @param boundaryScale the factor of Lemma 6 divided by the boundary ratio c
+/// @param seed randomness; the same seed gives the same seeds
+/// @param[out] report counts per dimension, candidates and seconds are filled in
+BoundarySeeds placeBoundarySeeds(const CsgDomain<3>& domain, const SpacingField<3>& field, double boundaryScale,
+                                 std::uint64_t seed, BoundaryReport& report);
+
+}  // namespace wellspaced
