@@ -130,6 +130,7 @@ Timing build(const Workload& w, int threads) {
 /// The tree built block by block (the streaming mode's way): every node of one level in Morton
 /// order, the leaves' checksum chained over the blocks.
 struct BlockTiming {
+  std::string workload;
   int level = 0;
   double seconds = 0;
   std::uint64_t largestBlock = 0, checksum = 0;
@@ -171,9 +172,12 @@ int main(int argc, char** argv) {
     const Timing one = build(w, 1);
     const Timing many = build(w, threads);
     phases.push_back(many.stats);
-    blocks.push_back(buildByBlocks(w, threads, std::min(2, many.stats.coarsestLeafLevel)));
-    sameByBlocks.push_back(blocks.back().checksum == many.checksum);
-    blockRatio.push_back(blocks.back().seconds / many.seconds);
+    for (int level = 1; level <= std::min(2, many.stats.coarsestLeafLevel); ++level) {
+      blocks.push_back(buildByBlocks(w, threads, level));
+      blocks.back().workload = w.name;
+      sameByBlocks.push_back(blocks.back().checksum == many.checksum);
+      blockRatio.push_back(blocks.back().seconds / many.seconds);
+    }
     std::printf("%-14s %10llu %9llu %6d %10.4f %10.4f %10.4f %12.4g %8.2f %18llx%s\n", w.name.c_str(),
                 (unsigned long long)many.leaves, (unsigned long long)many.balanceSplits, many.depth, one.seconds,
                 many.seconds, many.cpu, double(many.leaves) / many.seconds, one.seconds / many.seconds,
@@ -191,8 +195,8 @@ int main(int argc, char** argv) {
   }
   std::printf("%-14s %10s %10s %10s %14s %12s\n", "blocks (N)", "level", "seconds", "time ratio", "largest block",
               "same leaves");
-  for (std::size_t i = 0; i < workloads.size(); ++i)
-    std::printf("%-14s %10d %10.4f %10.2f %14llu %12s\n", workloads[i].name.c_str(), blocks[i].level,
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    std::printf("%-14s %10d %10.4f %10.2f %14llu %12s\n", blocks[i].workload.c_str(), blocks[i].level,
                 blocks[i].seconds, blockRatio[i], (unsigned long long)blocks[i].largestBlock,
                 sameByBlocks[i] ? "yes" : "NO");
   return 0;

@@ -559,6 +559,27 @@ TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
   EXPECT_THROW(BalancedOctree<3>(cube, *field, 1.0, o), std::invalid_argument);
 }
 
+// More seeds than one worker's block of kept seeds (2 MiB: 65536 seeds) holds: the tiles of
+// every block reach the result, in the same order for one worker as for two.
+TEST(Generator, SeedsOfManyBlocksMergeTheSameForAnyThreadCount) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const double h = 0.015;
+  auto field = makeConstantField<3>(h);
+  PointGenerationOptions o;
+  o.seed = 5;
+  o.threads = 1;
+  const auto one = generateWellSpacedPoints(cube, *field, 1.0, o);
+  o.threads = 2;
+  const auto two = generateWellSpacedPoints(cube, *field, 1.0, o);
+  ASSERT_GT(one.points.size(), 2u * 65536);  // one worker fills three blocks
+  EXPECT_GE(test::gridSpacingRatio(one.points, one.spacing, h), 1.0);
+  ASSERT_EQ(one.points.size(), two.points.size());
+  for (std::size_t i = 0; i < one.points.size(); ++i) {
+    ASSERT_EQ(one.points[i], two.points[i]) << "seed " << i;
+    ASSERT_EQ(one.spacing[i], h);
+  }
+}
+
 // The filter's seed grid answers what a scan of all seeds answers, with the same arithmetic:
 // seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
 // cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of

@@ -61,9 +61,9 @@ constexpr double kFacetDistancePerSize = 0.1;
 
 struct DriverArgs {
   std::string scene;
-  std::string output;      ///< the mesh's vertices (.ply or .xyz); empty: none written
-  double sizeFactor = 1;   ///< Mesh_3's sizes are sizeFactor * g(x) (length units per length unit)
-  int threads = 0;         ///< 0: all cores
+  std::string output;     ///< the mesh's vertices (.ply or .xyz); empty: none written
+  double sizeFactor = 1;  ///< Mesh_3's sizes are sizeFactor * g(x) (length units per length unit)
+  int threads = 0;        ///< 0: all cores
 };
 
 /// A Mesh_3 size field: factor * g(x), g the scene's spacing (scale included).
@@ -79,10 +79,9 @@ struct SpacingSize {
 std::vector<Polyline> creasePolylines(const wellspaced::CsgDomain<3>& domain) {
   std::vector<Polyline> polylines;
   for (const wellspaced::CreaseCurve& c : wellspaced::findSharpFeatures(domain).creases) {
-    const int pieces =
-        c.kind == wellspaced::CreaseCurve::Kind::Segment
-            ? 1
-            : std::max(8, int(std::ceil(kPiecesPerTurn * std::abs(c.t1 - c.t0) / (2 * M_PI))));
+    const int pieces = c.kind == wellspaced::CreaseCurve::Kind::Segment
+                           ? 1
+                           : std::max(8, int(std::ceil(kPiecesPerTurn * std::abs(c.t1 - c.t0) / (2 * M_PI))));
     Polyline line;
     for (int i = 0; i <= pieces; ++i) {
       const wellspaced::Vec<3> x = c.point(c.t0 + (c.t1 - c.t0) * double(i) / pieces);

@@ -37,15 +37,16 @@ class Measured:
     stdout: str
 
 
-def run_measured(command):
-    """Run a command to its end; raise with its stderr when it fails.
+def run_measured(command, cwd):
+    """Run a command in the folder cwd to its end; raise with its stderr when it fails. (A folder
+    of the bench's own: CGAL writes its state to the working folder when an assertion fails.)
 
     The peak RSS is the process's own (wait4's rusage), not the largest of all children so far.
     """
     # Files, not pipes: a full pipe would block the child, and wait4 (for the rusage) must reap it.
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         start = time.perf_counter()
-        process = subprocess.Popen(command, stdout=out, stderr=err)
+        process = subprocess.Popen(command, cwd=cwd, stdout=out, stderr=err)
         _, status, usage = os.wait4(process.pid, 0)
         seconds = time.perf_counter() - start
         process.returncode = os.waitstatus_to_exitcode(status)
@@ -88,7 +89,7 @@ def tetgen_box(lo, hi, vertices_wanted, workdir):
         f.write(f"{len(faces)} 0\n")
         f.writelines(f"1\n4 {a} {b} {c} {d}\n" for a, b, c, d in faces)
         f.write("0\n0\n")
-    run = run_measured(["tetgen", "-pqQ", f"-a{bound:.6g}", "-E", "-F", poly])
+    run = run_measured(["tetgen", "-pqQ", f"-a{bound:.6g}", "-E", "-F", poly], workdir)
     node_file = os.path.join(workdir, "box.1.node")
     with open(node_file) as f:
         count = int(f.readline().split()[0])
@@ -110,7 +111,7 @@ def gmsh_box(lo, hi, spacing, threads, workdir):
         f.write(f"Mesh.MeshSizeMin = {size!r};\nMesh.MeshSizeMax = {size!r};\n")
     msh = os.path.join(workdir, "box.msh")
     run = run_measured(["gmsh", "-3", "-algo", "hxt", "-nt", str(threads), "-bin", "-format", "msh4",
-                        "-o", msh, geo])
+                        "-o", msh, geo], workdir)
     points = meshio.read(msh).points
     xyz = os.path.join(workdir, "gmsh.xyz")
     np.savetxt(xyz, points, fmt="%.17g")
@@ -124,7 +125,7 @@ def mesh3_scene(driver, scene, threads, workdir):
     building g's distance grid and writing the vertices are not counted)."""
     ply = os.path.join(workdir, "mesh3.ply")
     run = run_measured([driver, scene, "--size-factor", str(MESH3_SIZE_PER_SPACING), "--threads", str(threads),
-                        "-o", ply])
+                        "-o", ply], workdir)
     result = json.loads(run.stdout)
     return PeerRun(f"CGAL Mesh_3 size {MESH3_SIZE_PER_SPACING:g} g, {threads} threads", result["vertices"],
                    result["seconds_refine"] + result["seconds_optimize"], run.peak_rss_mib, ply)

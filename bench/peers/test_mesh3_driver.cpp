@@ -41,7 +41,8 @@ class MeshThreeDriver : public ::testing::Test {
   }
   Outcome run(const std::string& arguments) {
     Outcome o;
-    const int status = std::system((std::string(WELLSPACED_MESH3_DRIVER) + " " + arguments + " >" +
+    // In the test's folder: CGAL writes its state to the working folder when an assertion fails.
+    const int status = std::system(("cd " + dir_.string() + " && " + WELLSPACED_MESH3_DRIVER + " " + arguments + " >" +
                                     (dir_ / "out").string() + " 2>" + (dir_ / "err").string())
                                        .c_str());
     o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -10,14 +10,17 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <new>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/point_limit.h"
 #include "wellspaced/generator/random.h"
 #include "format_count.h"
-#include "wellspaced/generator/point_limit.h"
 #include "seed_index.h"
 
 namespace wellspaced {
@@ -36,9 +39,14 @@ struct Tile {
   int colour = 0;             ///< parity class: tiles of one colour are filtered independently
 };
 
-/// The seeds a tile accepted, in the order it accepted them.
+/// The seeds a tile accepted, in the order it accepted them (in a worker's SeedPool).
 template <int D>
-using TileSeeds = std::vector<SpacedPoint<D>>;
+struct TileSeeds {
+  const SpacedPoint<D>* begin() const { return data; }
+  const SpacedPoint<D>* end() const { return data + size; }
+  const SpacedPoint<D>* data = nullptr;
+  std::size_t size = 0;
+};
 
 /// Ask the kernel to back the whole 2 MiB pages of [data, data + bytes) with huge pages: the
 /// first touch of fresh 4 KiB pages dominates filling a large array (measured: 0.22 s against
@@ -55,7 +63,59 @@ void adviseHugePages(const void* data, std::size_t bytes) {
 #endif
 }
 
-/// What filtering one tile cost, in thread seconds.
+/// The tiles' seeds of one worker, in blocks of huge pages that live until the seeds are merged:
+/// no allocation per tile, few page faults (they dominate filling fresh memory), and the blocks
+/// are mapped directly, so that freeing them returns them to the system (malloc may keep them).
+template <int D>
+class SeedPool {
+ public:
+  SeedPool() = default;
+  SeedPool(const SeedPool&) = delete;
+  SeedPool& operator=(const SeedPool&) = delete;
+  ~SeedPool() {
+    for (const auto& [block, bytes] : blocks_) munmap(block, bytes);
+  }
+
+  /// Copy [first, last) into the pool; the copy stays valid as long as the pool.
+  /// @throw std::bad_alloc if the system refuses the memory
+  TileSeeds<D> keep(const SpacedPoint<D>* first, const SpacedPoint<D>* last) {
+    const std::size_t n = std::size_t(last - first);
+    if (n > room_) {
+      const std::size_t bytes = (n * sizeof(SpacedPoint<D>) / kHugePage + 1) * kHugePage;
+      void* block = mapAligned(bytes);
+      blocks_.emplace_back(block, bytes);
+      next_ = static_cast<SpacedPoint<D>*>(block);
+      room_ = bytes / sizeof(SpacedPoint<D>);
+    }
+    SpacedPoint<D>* copy = std::uninitialized_copy(first, last, next_) - n;
+    next_ += n;
+    room_ -= n;
+    return {copy, n};
+  }
+
+ private:
+  static constexpr std::size_t kHugePage = std::size_t{1} << 21;
+
+  /// bytes (a multiple of kHugePage) of fresh memory at a huge page boundary, advised to use
+  /// huge pages.
+  static void* mapAligned(std::size_t bytes) {
+    void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+    const std::uintptr_t aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
+    const std::size_t head = aligned - start;  // unmap what sticks out on either side
+    if (head > 0) munmap(raw, head);
+    munmap(reinterpret_cast<void*>(aligned + bytes), kHugePage - head);
+    adviseHugePages(reinterpret_cast<void*>(aligned), bytes);
+    return reinterpret_cast<void*>(aligned);
+  }
+
+  std::vector<std::pair<void*, std::size_t>> blocks_;  ///< (start, bytes)
+  SpacedPoint<D>* next_ = nullptr;
+  std::size_t room_ = 0;  ///< seeds that still fit in the last block
+};
+
+/// What filtering one tile found and cost (thread seconds).
 struct TileWork {
   std::uint64_t candidates = 0;
   std::uint64_t haloSeeds = 0;
@@ -69,15 +129,15 @@ template <int D>
 struct FilterScratch {
   std::vector<SpacedPoint<D>> drawn;    ///< the candidates, in generation order
   std::vector<std::uint16_t> priority;  ///< of drawn[i]
-  int bucketBits = 1;                   ///< the top bits of the priority that sort
+  int bucketBits = 1;                   ///< the priority's top bits the counting sort uses
   std::vector<std::uint32_t> bucketStart;
   std::vector<Vec<D>> corners;          ///< of a leaf's stratified cells, plus half a hash unit
   std::vector<SpacedPoint<D>> ordered;  ///< drawn, in priority order
   std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
-  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds (copied out at the end: one allocation)
+  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds, then kept in the pool
   TileSeedGrid<D> seeds;
+  SeedPool<D> pool;                     ///< the seeds of the worker's tiles, until the merge
 };
-
 
 /// The oversampling and the greedy filter of one tile at a time. A tile's seeds depend only on
 /// its own leaves, the fixed seeds and the seeds of its neighbours of lower colour: any schedule
@@ -109,7 +169,7 @@ class TileFilter {
         throw LimitError("a filter tile holds " + formatCount(double(t.leafEnd - t.leafBegin) * cellsPerLeaf_) +
                          " candidates, more than 2^32; the spacing varies too much for one tile");
     // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
-    // hash unit (coordinates at the centres of the 2^(64 / D) steps).
+    // hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis).
     cellOffsets_.resize(std::size_t(cellsPerLeaf_));
     for (int j = 0; j < cellsPerLeaf_; ++j)
       for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
@@ -157,7 +217,7 @@ class TileFilter {
       scratch.seeds.insert(c.x, c.g);
       scratch.accepted.push_back(c);
     }
-    out.assign(scratch.accepted.begin(), scratch.accepted.end());
+    out = scratch.pool.keep(scratch.accepted.data(), scratch.accepted.data() + scratch.accepted.size());
     work.secondsSelect = secondsSince(t2);
     return work;
   }
@@ -197,8 +257,8 @@ class TileFilter {
       const std::size_t first = n;
       double gLo = leafG, gHi = leafG;
       for (int j = 0; j < cellsPerLeaf_; ++j) {
-        // One hash: the D coordinates in the cell (kBitsPerAxis each) and the priority (the
-        // top 16 bits).
+        // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
+        // (the top kPriorityBits).
         const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
         Vec<D> x;
         for (int k = 0; k < D; ++k)
@@ -210,7 +270,7 @@ class TileFilter {
           gLo = n == first ? gx : std::min(gLo, gx);
           gHi = std::max(gHi, gx);
         }
-        const std::uint32_t priority = std::uint32_t(h >> 48);
+        const std::uint32_t priority = std::uint32_t(h >> (64 - kPriorityBits));
         scratch.drawn[n] = {x, gx};
         scratch.priority[n] = priority;
         ++count[priority >> shift];
@@ -256,8 +316,23 @@ class TileFilter {
       if (self) continue;
       const long nt = findTile(code);
       if (nt < 0 || tiles_[nt].colour > tile.colour) continue;
-      for (const SpacedPoint<D>& s : done[nt])
-        if (halo.contains(s.x)) out.push_back(s);
+      // The neighbour's seeds lie in its box, so only the axes where it is offset can leave the
+      // halo; appended without a branch (about one seed in five passes, unpredictably).
+      std::array<double, D> lo, hi;
+      for (int k = 0; k < D; ++k) {
+        const int o = offset / (k == 0 ? 1 : k == 1 ? 3 : 9) % 3;
+        lo[k] = o == 0 ? halo.lo[k] : -std::numeric_limits<double>::infinity();
+        hi[k] = o == 2 ? halo.hi[k] : std::numeric_limits<double>::infinity();
+      }
+      std::size_t kept = out.size();
+      out.resize(kept + done[nt].size);
+      for (const SpacedPoint<D>& s : done[nt]) {
+        bool in = true;
+        for (int k = 0; k < D; ++k) in &= (s.x[k] >= lo[k]) & (s.x[k] <= hi[k]);
+        out[kept] = s;
+        kept += in;
+      }
+      out.resize(kept);
     }
   }
 
@@ -381,7 +456,6 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
     done += list.size();
   }
   report("filter", 1);
-  scratch.clear();
   tree.reset();
   for (const TileWork& w : work) {
     stats.candidates += w.candidates;
@@ -395,7 +469,7 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   // 3. One result: the fixed seeds, then the tiles' in tile order, copied in parallel.
   t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> offset(tiles.size() + 1, fixed.points.size());
-  for (std::size_t t = 0; t < tiles.size(); ++t) offset[t + 1] = offset[t] + seeds[t].size();
+  for (std::size_t t = 0; t < tiles.size(); ++t) offset[t + 1] = offset[t] + seeds[t].size;
   const std::size_t total = offset.back();
   result.points.reserve(total);
   result.spacing.reserve(total);
@@ -407,13 +481,13 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   std::copy(fixed.spacing.begin(), fixed.spacing.end(), result.spacing.begin());
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t t) {
-      for (std::size_t i = 0; i < seeds[t].size(); ++i) {
-        result.points[offset[t] + i] = seeds[t][i].x;
-        result.spacing[offset[t] + i] = seeds[t][i].g;
+      for (std::size_t i = 0; i < seeds[t].size; ++i) {
+        result.points[offset[t] + i] = seeds[t].data[i].x;
+        result.spacing[offset[t] + i] = seeds[t].data[i].g;
       }
-      TileSeeds<D>().swap(seeds[t]);
     });
   });
+  scratch.clear();  // the workers' memory, their pools of seeds included
   stats.fixedPoints = fixed.points.size();
   stats.points = total;
   stats.secondsMerge = secondsSince(t0);

@@ -59,7 +59,7 @@ void reserveLarge(std::vector<T>& v, std::size_t n) {
   v.reserve(n);
   constexpr std::uintptr_t kHugePage = std::uintptr_t{1} << 21;
   const std::size_t bytes = n * sizeof(T);
-  if (bytes < 4 * kHugePage) return;
+  if (bytes < 2 * kHugePage) return;
   const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(v.data()) + kHugePage - 1) & ~(kHugePage - 1);
   const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(kHugePage - 1);
   if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
@@ -108,8 +108,15 @@ struct NodeFilter {
   int haloLevel = 0;
   std::array<std::uint32_t, D> lo{}, hi{};  ///< cell range at haloLevel, inclusive
 
-  bool keeps(int level, std::uint64_t code) const {
-    if (all) return true;
+  bool keeps(int level, std::uint64_t code) const { return all || overlap(level, code, false); }
+  /// Whether every child of a kept node is kept (then the children need no test).
+  bool keepsChildren(int level, std::uint64_t code) const {
+    return all || level >= haloLevel || overlap(level, code, true);
+  }
+
+ private:
+  /// Whether the node's cells at haloLevel meet (or, with `within`, lie within) the range.
+  bool overlap(int level, std::uint64_t code, bool within) const {
     const ICoord<D> c = mortonDecode<D>(code);
     for (int i = 0; i < D; ++i) {
       std::uint64_t first, last;
@@ -119,7 +126,7 @@ struct NodeFilter {
       } else {
         first = last = c[i] >> (level - haloLevel);
       }
-      if (last < lo[i] || first > hi[i]) return false;
+      if (within ? first < lo[i] || last > hi[i] : last < lo[i] || first > hi[i]) return false;
     }
     return true;
   }
@@ -270,6 +277,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
         for (std::size_t i = chunk * kGrain, end = std::min(parents.size(), i + kGrain); i < end; ++i) {
           SplitNode& n = parents[i];
           std::uint8_t* decision = &decisions[i * kChildren];
+          const bool filterChildren = !filter.keepsChildren(level, n.code);
           std::uint16_t classes = 0;
           for (int c = 0; c < kChildren; ++c) {
             const std::uint64_t code = n.code << D | std::uint64_t(c);
@@ -281,7 +289,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
               ++classifiedHere;
             }
             classes |= std::uint16_t(unsigned(cls) << (2 * c));
-            if (cls == BoxClass::Outside || !filter.keeps(child, code)) continue;
+            if (cls == BoxClass::Outside || (filterChildren && !filter.keeps(child, code))) continue;
             if (n.forcedUntil > child) {
               decision[c] = kSplit | (n.leavesProven ? kProven : 0) | n.forcedUntil;
               ++forcedHere;

@@ -1,7 +1,7 @@
 /// @file seed_index.h
 /// @brief The conflict searches of the filters: LocalSeedIndex (seeds hashed in a grid per tree
 ///        level, for the boundary passes) and TileSeedGrid (the seeds near one tile of the
-///        interior filter, in dense grids of cells holding one seed each).
+///        interior filter, in dense grids of cells of side g, a few seeds in place each).
 #pragma once
 
 #include <algorithm>
@@ -128,11 +128,11 @@ struct SpacedPoint {
 /// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k
 /// (class 0 also larger g, the last class also smaller), in a dense grid of cells of side
 /// gTop 2^-k (1 + 1e-9) (coarser if that would make more than 4 cells per announced point) over
-/// the box announced for the class, plus a margin of one cell. A cell keeps its
-/// first kInline seeds in place (as many as seeds of equal g can have in it) and any further
-/// ones in a list. A query visits the cells within min(g, largest g of the class) of p, at most
-/// 3^D, in the order of their distance from the part of its own cell that holds p (one of 2^D
-/// orthants), and stops at the first conflict: the cells nearest p come first.
+/// the box announced for the class, plus a margin of one cell. A cell keeps its first kInline
+/// seeds in place and any further ones in a list. A query visits the cells within
+/// min(g, largest g of the class) of p, at most 3^D, in the order of their distance from the
+/// part of its own cell that holds p (one of 2^D orthants), and stops at the first conflict:
+/// the cells nearest p, where a conflicting seed most likely is, come first.
 /// Exact: cell ranges are monotone in the coordinates and widened by a relative 1e-12 and by the
 /// rounding of the coordinates; queries may come from anywhere (beyond the margin they clamp),
 /// seeds must lie in the box announced for their class (insert() checks).
@@ -149,7 +149,10 @@ class TileSeedGrid {
       announced_[k] = AABB<D>{};
       counts_[k] = 0;
     }
-    for (const std::size_t cell : occupied_) cells_[cell].count = 0;
+    for (const std::size_t cell : occupied_) {
+      cells_[cell].count = 0;
+      cells_[cell].seeds[0].g = 0;
+    }
     occupied_.clear();
     extra_.clear();
     active_.clear();
@@ -260,9 +263,9 @@ class TileSeedGrid {
   /// is at most gTop.
   static constexpr std::uint32_t kMargin = 1;
   static constexpr int kSteps = D == 3 ? 27 : 9;  ///< the cells within kMargin of a cell
-  /// Seeds of equal g (the class's cell side) in a cell: at most 2^D, at its corners; in practice
-  /// rarely more than half.
-  static constexpr std::uint32_t kInline = 1 << (D - 1);
+  /// Seeds kept in a cell's place: cells of side g hold 0.59 seeds of a maximal set of equal g on
+  /// average, rarely more than 2 (measured: 2 is 1.04x faster than 4, and half the memory).
+  static constexpr std::uint32_t kInline = 2;
   static constexpr double kMaxCellsPerAxis = double(std::uint32_t{1} << 20);
   static constexpr std::uint32_t kNone = 0xffffffffu;
 
@@ -305,7 +308,7 @@ class TileSeedGrid {
   struct Cell {
     std::uint32_t count = 0;    ///< seeds in the cell (the first kInline in place)
     std::uint32_t more = kNone; ///< the others: a list in extra_
-    std::array<SpacedPoint<D>, kInline> seeds;
+    std::array<SpacedPoint<D>, kInline> seeds{};  ///< seeds[0].g == 0: the cell is empty
   };
   struct Extra {
     SpacedPoint<D> seed;
@@ -368,7 +371,7 @@ class TileSeedGrid {
     const std::ptrdiff_t* offsets = grid.offsets[orthant].data();
     for (std::size_t e = 0, n = grid.visits(orthant, reach); e < n; ++e) {
       const Cell& cell = own[offsets[e]];
-      if (cell.count != 0 && cellConflicts(cell, p, g)) return true;
+      if (cellConflicts(cell, p, g)) return true;
     }
     return false;
   }
@@ -382,8 +385,12 @@ class TileSeedGrid {
     return d2 < m * m;
   }
   bool cellConflicts(const Cell& cell, const Vec<D>& p, double g) const {
+    // The first seed's slot is tested even when empty (g = 0 never conflicts): most cells hold
+    // none or one, and a branch on that would be mispredicted half of the time.
+    if (closer(cell.seeds[0], p, g)) return true;
+    if (cell.count <= 1) return false;
     const std::uint32_t inPlace = std::min(cell.count, kInline);
-    for (std::uint32_t i = 0; i < inPlace; ++i)
+    for (std::uint32_t i = 1; i < inPlace; ++i)
       if (closer(cell.seeds[i], p, g)) return true;
     if (cell.count > kInline)
       for (std::uint32_t id = cell.more; id != kNone; id = extra_[id].next)

@@ -56,7 +56,7 @@ struct FixedSeeds {
 
 template <int D>
 struct PointGenerationResult {
-  std::vector<Vec<D>> points;   ///< the seeds, in tile (Morton) order
+  std::vector<Vec<D>> points;   ///< the fixed seeds, then each tile's in tile (Morton) order
   std::vector<double> spacing;  ///< g at each seed
   PointGenerationStats stats;
 };
@@ -66,6 +66,8 @@ struct PointGenerationResult {
 /// cannot conflict, so each colour is filtered in parallel, each tile greedily in the priority
 /// order of its candidates (a hash of the seed and the candidate's cell). The result is the greedy
 /// maximal independent set for the order (colour, tile, priority): the same for any thread count.
+/// A tile's seeds depend only on its candidates, the fixed seeds and its neighbours of lower
+/// colour, so any schedule respecting that (e.g. a wavefront over blocks) gives the same set.
 /// @param domain the CSG domain (exact membership decides which candidates are kept)
 /// @param field the spacing formula ls (bound to its distance grid if it has boundary terms)
 /// @param scale the factor of the paper's Lemma 6 (beta / alpha, or 1)
