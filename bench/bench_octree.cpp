@@ -84,7 +84,7 @@ Workload gradedCsg() {
   w.field = makeMinField<3>(std::move(terms));
   const AABB<3> box = w.domain->bounds();
   VoxelizeOptions vo;
-  vo.voxelSize = w.field->smallestBoundarySize() / 2.5;
+  vo.voxelSize = std::min(w.field->boundaryResolution(1) / 2.5, w.domain->bounds().maxExtent() / 64);  // as generate
   const double reach = w.field->boundaryReach(box, std::numeric_limits<double>::infinity());
   vo.bandWidth = std::min(reach, 2 * box.halfDiagonal()) + 2 * vo.voxelSize;
   w.field->bindBoundary(voxelizeDomain(*w.domain, vo));

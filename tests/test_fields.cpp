@@ -601,7 +601,7 @@ class ExtentField final : public SpacingField<3> {
   double boundaryReach(const AABB<3>&, double) const override { return 0; }
   void bindBoundary(const std::shared_ptr<const BoundaryDistance<3>>&) override {}
   bool usesBoundary() const override { return false; }
-  double smallestBoundarySize() const override { return kInf; }
+  double boundaryResolution(double) const override { return kInf; }
   std::string describe() const override { return "extent"; }
 };
 
@@ -674,13 +674,13 @@ TEST(Boundary, ThrowsBeforeBindAndUsesDistance) {
   auto b = makeBoundaryFeature<3>(0.01, 0.5);
   EXPECT_THROW(b->value(v3(0, 0, 0)), std::logic_error);
   EXPECT_TRUE(b->usesBoundary());
-  EXPECT_EQ(b->smallestBoundarySize(), 0.01);
+  EXPECT_EQ(b->boundaryResolution(1), 0.02);  // size / grading
   b->bindBoundary(std::make_shared<PlaneDistance<3>>(v3(0, 0, 1), 0, 0.2));
   EXPECT_DOUBLE_EQ(b->value(v3(5, 5, 0.1)), 0.05);
   EXPECT_DOUBLE_EQ(b->value(v3(5, 5, 0.001)), 0.01);
   EXPECT_DOUBLE_EQ(b->value(v3(5, 5, 7)), 0.1);  // clamped at reach 0.2
   EXPECT_FALSE(makeConstantField<3>(1)->usesBoundary());
-  EXPECT_EQ(makePointFeature<3>(v3(0, 0, 0), 1, 1)->smallestBoundarySize(), kInf);
+  EXPECT_EQ(makePointFeature<3>(v3(0, 0, 0), 1, 1)->boundaryResolution(1), kInf);
 }
 
 TEST(Boundary, BindForwardsThroughMinAndScale) {
@@ -689,7 +689,7 @@ TEST(Boundary, BindForwardsThroughMinAndScale) {
   ch.push_back(makeBoundaryFeature<3>(0.01, 1));
   auto s = makeScaleField<3>(0.5, makeMinField<3>(std::move(ch)));
   EXPECT_TRUE(s->usesBoundary());
-  EXPECT_DOUBLE_EQ(s->smallestBoundarySize(), 0.005);
+  EXPECT_DOUBLE_EQ(s->boundaryResolution(1), 0.01);  // size 0.005 / grading 0.5
   EXPECT_THROW(s->value(v3(0, 0, 0)), std::logic_error);
   s->bindBoundary(std::make_shared<PlaneDistance<3>>(v3(1, 0, 0), 0, 1.0));
   EXPECT_DOUBLE_EQ(s->value(v3(0.02, 0, 0)), 0.01);

@@ -39,7 +39,7 @@ class LeafNode : public SpacingField<D> {
   double boundaryReach(const AABB<D>&, double) const override { return 0; }
   void bindBoundary(const std::shared_ptr<const BoundaryDistance<D>>&) override {}
   bool usesBoundary() const override { return false; }
-  double smallestBoundarySize() const override { return std::numeric_limits<double>::infinity(); }
+  double boundaryResolution(double) const override { return std::numeric_limits<double>::infinity(); }
 };
 
 }  // namespace wellspaced::detail

@@ -410,7 +410,9 @@ class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingFiel
     reach_ = distance_ ? distance_->reach() : kInf;
   }
   bool usesBoundary() const override { return true; }
-  double smallestBoundarySize() const override { return size_; }
+  double boundaryResolution(double factor) const override {
+    return factor * size_ / std::min(1.0, factor * grading_);
+  }
   std::string describe() const override {
     return "boundary(size " + num(size_) + ", grading " + num(grading_) + ")";
   }
@@ -543,9 +545,9 @@ class MinNode final : public SpacingField<D> {
       if (c->usesBoundary()) return true;
     return false;
   }
-  double smallestBoundarySize() const override {
+  double boundaryResolution(double factor) const override {
     double s = kInf;
-    for (const auto& c : children_) s = std::min(s, c->smallestBoundarySize());
+    for (const auto& c : children_) s = std::min(s, c->boundaryResolution(factor));
     return s;
   }
   bool usesFeatureSize() const override {
@@ -590,7 +592,7 @@ class ScaleNode final : public SpacingField<D> {
     child_->bindBoundary(distance);
   }
   bool usesBoundary() const override { return child_->usesBoundary(); }
-  double smallestBoundarySize() const override { return by_ * child_->smallestBoundarySize(); }
+  double boundaryResolution(double factor) const override { return child_->boundaryResolution(by_ * factor); }
   bool usesFeatureSize() const override { return child_->usesFeatureSize(); }
   void bindFeatureSize(const std::shared_ptr<const FeatureSizeLattice>& lfs) override {
     child_->bindFeatureSize(lfs);

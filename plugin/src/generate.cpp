@@ -18,9 +18,14 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The default resolution: the boundary terms' smallest size over 2.5, so the grid's error stays
-/// a few percent of the spacing the boundary term produces.
-constexpr double kVoxelsPerBoundarySize = 2.5;
+/// The default resolution: the boundary terms' resolution (size / grading, see
+/// SpacingField::boundaryResolution) over 2.5, so that the grid's distance error (a few hundredths
+/// of a voxel at faces, up to about half a voxel where closest points jump) moves a term by at
+/// most a fifth of its size, and near the surface, where the terms are largest, by far less ...
+constexpr double kVoxelsPerBoundaryResolution = 2.5;
+/// ... and no coarser than this many voxels across the domain's largest extent, so that its
+/// shape stays resolved when the gradings are small.
+constexpr double kLeastVoxelsAcrossDomain = 64;
 
 template <int D>
 void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options, Report& report) {
@@ -40,7 +45,9 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
     // feature size's, which measures the domain's thinnest part in a coarse first pass).
     double voxel = std::numeric_limits<double>::infinity();
     if (scene.grid.voxelSize) voxel = *scene.grid.voxelSize;
-    if (!scene.grid.voxelSize && field.usesBoundary()) voxel = field.smallestBoundarySize() / kVoxelsPerBoundarySize;
+    if (!scene.grid.voxelSize && field.usesBoundary())
+      voxel = std::min(field.boundaryResolution(1) / kVoxelsPerBoundaryResolution,
+                       box.maxExtent() / kLeastVoxelsAcrossDomain);
     if (!scene.grid.voxelSize && field.usesFeatureSize())
       voxel = std::min(voxel, defaultFeatureSizeVoxelSize(*geometry.domain, field.featureSizeFloor(), reach,
                                                           options.maxVoxels));

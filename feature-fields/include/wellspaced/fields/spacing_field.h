@@ -44,9 +44,13 @@ class SpacingField {
   virtual void bindBoundary(const std::shared_ptr<const BoundaryDistance<D>>& distance) = 0;
   /// Whether the formula contains a `boundary` term.
   virtual bool usesBoundary() const = 0;
-  /// Smallest `size` (mu) among the `boundary` terms, times the scale factors above; infinity if
-  /// none. Used to choose the default voxel size.
-  virtual double smallestBoundarySize() const = 0;
+  /// The finest resolution the `boundary` terms ask of the distance grid: the smallest, over the
+  /// terms, of size / min(1, grading), with size and grading times `factor` and the scale factors
+  /// above the term; infinity if none. A distance error e moves a term by grading * e, so a grid
+  /// whose error is a fixed fraction of this moves every term by at most that fraction of its
+  /// size (gradings of 1 or more are taken as 1: no finer grid than for grading 1). Used to
+  /// choose the default voxel size.
+  virtual double boundaryResolution(double factor) const = 0;
   /// Whether the formula contains a `feature_size` term: it then needs bindFeatureSize before
   /// evaluation, and its spacing follows the domain's local feature size. (The three feature-size
   /// methods default to a formula without such a term; `min` and `scale` forward them.)
