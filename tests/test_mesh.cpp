@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <random>
 #include <sstream>
@@ -240,6 +241,46 @@ TEST(Restriction, BoundaryIsAClosedOutwardSurfaceLabelledByPrimitive) {
   std::size_t missing = 0;
   for (const auto& nb : m.neighbors) missing += std::count(nb.begin(), nb.end(), -1);
   EXPECT_EQ(missing, m.boundaryFaces.size());
+}
+
+// With boundary seeds some seed can have all its Delaunay tets' circumcenters outside; the mesh
+// files then carry only the vertices that tets use, renumbered in order.
+TEST(Restriction, UnusedVerticesAreLeftOutAndTheRestRenumbered) {
+  Scene scene = parseScene(R"({"domain": {"difference": [{"box": {"min": [0,0,0], "max": [1,1,0.6]}},
+                                 {"sphere": {"center": [0.5,0.5,0.6], "radius": 0.3}}]},
+                               "spacing": {"constant": 0.08}})",
+                           "hole.json");
+  const TetMesh m = restrictToDomain(delaunayTetrahedralize(generate(scene, {}).points, 1),
+                                     *scene.geometry3.domain, KeepRule::Circumcenter);
+  std::vector<char> used(m.vertices.size());
+  for (const auto& t : m.tets)
+    for (int v : t) used[v] = 1;
+  std::vector<int> kept;
+  const TetMesh c = withoutUnusedVertices(m, &kept);
+  ASSERT_EQ(c.vertices.size(), std::size_t(std::count(used.begin(), used.end(), 1)));
+  ASSERT_EQ(kept.size(), c.vertices.size());
+  EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    EXPECT_TRUE(used[kept[i]]);
+    EXPECT_EQ(c.vertices[i], m.vertices[kept[i]]);
+  }
+  ASSERT_EQ(c.tets.size(), m.tets.size());
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(kept[c.tets[t][k]], m.tets[t][k]);
+  ASSERT_EQ(c.boundaryFaces.size(), m.boundaryFaces.size());
+  for (std::size_t f = 0; f < m.boundaryFaces.size(); ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(kept[c.boundaryFaces[f][k]], m.boundaryFaces[f][k]);
+  EXPECT_EQ(c.neighbors, m.neighbors);
+  EXPECT_EQ(c.faceLabels, m.faceLabels);
+  // A hand-made mesh: vertex 1 is in no tet.
+  TetMesh h;
+  h.vertices = {{0, 0, 0}, {9, 9, 9}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  h.tets = {{0, 2, 3, 4}};
+  h.neighbors = {{-1, -1, -1, -1}};
+  const TetMesh hc = withoutUnusedVertices(h);
+  ASSERT_EQ(hc.vertices.size(), 4u);
+  EXPECT_EQ(hc.tets[0], (std::array<int, 4>{0, 1, 2, 3}));
+  EXPECT_EQ(hc.vertices[1], (Point3{1, 0, 0}));
 }
 
 TEST(TetShape, MeasuresOfKnownTets) {

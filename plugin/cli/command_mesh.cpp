@@ -53,8 +53,8 @@ int runMesh(const MeshArgs& a) {
   const double secondsDelaunay = secondsSince(t0);
   t0 = std::chrono::steady_clock::now();
   progress("restrict", 0);
-  const TetMesh mesh = restrictToDomain(delaunay, *scene.geometry3.domain,
-                                        a.keep == "centroid" ? KeepRule::Centroid : KeepRule::Circumcenter);
+  const TetMesh mesh = withoutUnusedVertices(restrictToDomain(
+      delaunay, *scene.geometry3.domain, a.keep == "centroid" ? KeepRule::Centroid : KeepRule::Circumcenter));
   const double secondsRestrict = secondsSince(t0);
   t0 = std::chrono::steady_clock::now();
   progress("write", 0);
@@ -64,9 +64,10 @@ int runMesh(const MeshArgs& a) {
   progress.finish();
   if (!a.quiet)
     std::fprintf(stderr,
-                 "%s: %zu vertices, %zu tets (of %zu Delaunay tets, %s rule), %zu boundary faces in %.2f s "
-                 "(delaunay %.2f s, restrict %.2f s, write %.2f s)\n",
-                 a.output.c_str(), mesh.vertices.size(), mesh.tets.size(), delaunay.tets.size(), a.keep.c_str(),
+                 "%s: %zu vertices (%zu seeds in no kept tet left out), %zu tets (of %zu Delaunay tets, %s rule), "
+                 "%zu boundary faces in %.2f s (delaunay %.2f s, restrict %.2f s, write %.2f s)\n",
+                 a.output.c_str(), mesh.vertices.size(), points.size() - mesh.vertices.size(), mesh.tets.size(),
+                 delaunay.tets.size(), a.keep.c_str(),
                  mesh.boundaryFaces.size(), secondsSince(start), secondsDelaunay, secondsRestrict, secondsWrite);
   return 0;
 }

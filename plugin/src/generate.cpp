@@ -204,16 +204,19 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
     throw LimitError("the scene produced " + std::to_string(report.points) + " points, more than the limit " +
                      std::to_string(options.maxPoints));
   }
-  out.points.resize(r.points.size());
-  for (std::size_t i = 0; i < r.points.size(); ++i) {
-    out.points[i] = {0, 0, 0};
-    for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
+  // Appended rather than resized and overwritten: filling fresh memory twice was a tenth of the
+  // time at 10^6 seeds. The generator's copy goes at once (the peak memory).
+  out.points.reserve(r.points.size());
+  for (const Vec<D>& p : r.points) {
+    std::array<double, 3> q{0, 0, 0};
+    for (int k = 0; k < D; ++k) q[k] = p[k];
+    out.points.push_back(q);
   }
+  r.points = {};
   out.spacing = std::move(r.spacing);
   out.featureDimension = std::move(fixedDimension);
   out.featureDimension.resize(out.points.size(), 3);
   out.surfaces = std::move(fixedSurfaces);
-  out.surfaces.resize(out.points.size(), {-1, -1, -1});
   report.secondsTotal = secondsSince(start);
   return out;
 }

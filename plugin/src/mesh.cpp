@@ -112,4 +112,29 @@ TetMesh restrictToDomain(const TetMesh& mesh, const CsgDomain<3>& domain, KeepRu
   return out;
 }
 
+TetMesh withoutUnusedVertices(const TetMesh& mesh, std::vector<int>* kept) {
+  std::vector<int> index(mesh.vertices.size(), -1);
+  for (const auto& t : mesh.tets)
+    for (int v : t) index[v] = 0;
+  for (const auto& f : mesh.boundaryFaces)
+    for (int v : f) index[v] = 0;
+  TetMesh out;
+  if (kept) kept->clear();
+  for (std::size_t v = 0; v < index.size(); ++v) {
+    if (index[v] < 0) continue;
+    index[v] = int(out.vertices.size());
+    out.vertices.push_back(mesh.vertices[v]);
+    if (kept) kept->push_back(int(v));
+  }
+  out.tets = mesh.tets;
+  for (auto& t : out.tets)
+    for (int& v : t) v = index[v];
+  out.boundaryFaces = mesh.boundaryFaces;
+  for (auto& f : out.boundaryFaces)
+    for (int& v : f) v = index[v];
+  out.neighbors = mesh.neighbors;
+  out.faceLabels = mesh.faceLabels;
+  return out;
+}
+
 }  // namespace wellspaced

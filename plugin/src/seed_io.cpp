@@ -86,7 +86,7 @@ void writeSeeds(const SeedSet& seeds, const std::string& path) {
     std::memcpy(row, v, sizeof v);
     row[sizeof v] = char(seeds.featureDimension[i]);
     std::int32_t ids[3] = {-1, -1, -1};
-    if (!seeds.surfaces.empty())
+    if (i < seeds.surfaces.size())
       for (int k = 0; k < 3; ++k) ids[k] = std::int32_t(seeds.surfaces[i][k]);
     std::memcpy(row + sizeof v + 1, ids, sizeof ids);
     if (++filled == kRowsPerBlock) {

@@ -66,6 +66,15 @@ enum class KeepRule {
 /// @return the kept tets in their order, neighbors renumbered (-1 across the boundary), all vertices
 TetMesh restrictToDomain(const TetMesh& mesh, const CsgDomain<3>& domain, KeepRule rule);
 
+/// @brief The mesh without the vertices that no tet uses (after restrictToDomain: a seed all of
+/// whose Delaunay tets have their circumcenters outside; also repeated points): mesh files then
+/// have no unconnected nodes, which meshers warn about (`gmsh -check`) or refuse.
+/// @param mesh any mesh whose tets and boundaryFaces index its vertices
+/// @param[out] kept optional: kept[i] is the index in `mesh` of the result's vertex i (increasing)
+/// @return the used vertices in their order, tets and boundaryFaces renumbered; neighbors and
+///         faceLabels unchanged
+TetMesh withoutUnusedVertices(const TetMesh& mesh, std::vector<int>* kept = nullptr);
+
 /// The circumscribed sphere of a tetrahedron.
 struct Circumsphere {
   Point3 center;

@@ -103,9 +103,10 @@ struct SeedSet {
   /// Per point, the dimension of the feature it lies on: 0 corner, 1 crease, 2 surface,
   /// 3 interior. Empty when unknown (e.g. read from a file without it).
   std::vector<std::uint8_t> featureDimension;
-  /// Per point (when featureDimension is set), the surface indices (Report::boundary.surfaces)
-  /// of the CSG surfaces it lies on: one for surface seeds, two for crease seeds, up to three for
-  /// corners; -1 fills the rest.
+  /// The surface indices (Report::boundary.surfaces) of the CSG surfaces point i lies on, for
+  /// i < surfaces.size(): one for surface seeds, two for crease seeds, up to three for corners;
+  /// -1 fills the rest. Points beyond lie on no surface (generate() puts the boundary seeds
+  /// first and stores no entry for the interior ones: 12 bytes a seed).
   std::vector<std::array<int, 3>> surfaces;
   Report report;
 };
