@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -323,7 +324,7 @@ constexpr std::size_t kMinTiles = 64;
 void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSeeds<3>& lower, const AABB<3>& bounds,
                       const std::vector<Patch>& patches, const SurfaceSamplingOptions& options, tbb::task_arena& arena,
                       SurfaceSeeds& out) {
-  // The index's cube must hold every point (LocalSeedIndex clamps cells at its border).
+  // The tiles' cube must hold every point (codes clamp at its border).
   AABB<3> region = bounds;
   double gMax = 0;
   for (std::size_t i = 0; i < lower.points.size(); ++i) {
@@ -407,19 +408,30 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
   for (std::uint32_t i = 0; i < lower.points.size(); ++i) lowerByTile[i] = {codeAt(lower.points[i], tileLevel), i};
   std::sort(lowerByTile.begin(), lowerByTile.end());
 
+  // The interior filter's seed grid, kept per worker from tile to tile (measured: the filter
+  // 4x faster than a hashed grid per level).
+  tbb::enumerable_thread_specific<TileSeedGrid<3>> grids;
+  tbb::enumerable_thread_specific<std::vector<SpacedPoint<3>>> halos;
   auto filterTile = [&](Tile& tile) {
     // Stable: equal priorities keep the generation order, so the order is total.
     std::stable_sort(candidates.begin() + long(tile.begin), candidates.begin() + long(tile.end),
                      [](const Candidate& a, const Candidate& b) { return a.priority < b.priority; });
-    // The lower seeds and the neighbours' seeds within the largest g of the tile.
-    LocalSeedIndex<3> index(region.lo, rootSide);
-    const ICoord<3> tc = mortonDecode<3>(tile.code);
     AABB<3> box;
-    for (int i = 0; i < 3; ++i) {
-      box.lo[i] = region.lo[i] + side(tileLevel) * tc[i];
-      box.hi[i] = box.lo[i] + side(tileLevel);
+    double gLo = candidates[tile.begin].g, gTop = gLo;
+    for (std::size_t k = tile.begin; k < tile.end; ++k) {
+      box.extend(candidates[k].x);
+      gLo = std::min(gLo, candidates[k].g);
+      gTop = std::max(gTop, candidates[k].g);
     }
-    const AABB<3> halo = box.expanded(gMax);
+    TileSeedGrid<3>& index = grids.local();
+    index.reset(gTop);
+    index.announce(box, gLo, gTop, tile.end - tile.begin);
+    // The lower seeds and the neighbours' seeds that can conflict with a candidate: closer
+    // than its g <= gTop to the candidates' box.
+    std::vector<SpacedPoint<3>>& halo = halos.local();
+    halo.clear();
+    const ICoord<3> tc = mortonDecode<3>(tile.code);
+    const AABB<3> reach = box.expanded(gTop);
     for (int offset = 0; offset < 27; ++offset) {
       ICoord<3> n = tc;
       bool valid = true, self = true;
@@ -433,13 +445,16 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
       const std::uint64_t code = mortonEncode<3>(n);
       for (auto it = std::lower_bound(lowerByTile.begin(), lowerByTile.end(), std::make_pair(code, 0u));
            it != lowerByTile.end() && it->first == code; ++it)
-        if (halo.contains(lower.points[it->second])) index.insert(lower.points[it->second], lower.spacing[it->second]);
+        if (reach.contains(lower.points[it->second])) halo.push_back({lower.points[it->second], lower.spacing[it->second]});
       const long nt = self ? -1 : findTile(code);
       if (nt < 0) continue;
       const Tile& other = tiles[std::size_t(nt)];
       for (std::size_t k = 0; k < other.points.size(); ++k)
-        if (halo.contains(other.points[k])) index.insert(other.points[k], other.spacing[k]);
+        if (reach.contains(other.points[k])) halo.push_back({other.points[k], other.spacing[k]});
     }
+    for (const SpacedPoint<3>& s : halo) index.announce(AABB<3>{s.x, s.x}, s.g, s.g, 1);
+    index.layOut();
+    for (const SpacedPoint<3>& s : halo) index.insert(s.x, s.g);
     for (std::size_t k = tile.begin; k < tile.end; ++k) {
       const Candidate& c = candidates[k];
       if (index.conflicts(c.x, c.g)) continue;

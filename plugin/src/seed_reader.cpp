@@ -2,6 +2,7 @@
 /// @brief Seed sets from any source: `.xyz` text (x y z per line) and PLY (ASCII, or binary of
 ///        either endianness, any numeric property types, elements in any order).
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -346,6 +347,9 @@ SeedSet readPly(const std::string& path, const std::string& text) {
     }
     if (isVertex) break;  // nothing after the vertices is needed
   }
+  // SeedSet's canonical form (as generate() makes it): no trailing entries of no surface.
+  const std::array<int, 3> none{-1, -1, -1};
+  while (!seeds.surfaces.empty() && seeds.surfaces.back() == none) seeds.surfaces.pop_back();
   return seeds;
 }
 

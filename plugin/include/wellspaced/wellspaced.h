@@ -106,7 +106,8 @@ struct SeedSet {
   /// The surface indices (Report::boundary.surfaces) of the CSG surfaces point i lies on, for
   /// i < surfaces.size(): one for surface seeds, two for crease seeds, up to three for corners;
   /// -1 fills the rest. Points beyond lie on no surface (generate() puts the boundary seeds
-  /// first and stores no entry for the interior ones: 12 bytes a seed).
+  /// first and stores no entry for the interior ones: 12 bytes a seed; readSeeds() drops the
+  /// trailing entries of no surface, so a written set reads back equal).
   std::vector<std::array<int, 3>> surfaces;
   Report report;
 };
