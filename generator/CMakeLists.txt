@@ -2,6 +2,7 @@
 add_library(wellspaced_generator
   src/octree.cpp
   src/generate_points.cpp
+  src/generate_points_streamed.cpp
   src/point_limit.cpp
   src/sample_sharp_features.cpp
   src/sample_surfaces.cpp)

@@ -580,6 +580,103 @@ TEST(Generator, SeedsOfManyBlocksMergeTheSameForAnyThreadCount) {
   }
 }
 
+/// generateWellSpacedPointsStreamed's seeds gathered, with its statistics.
+template <int D>
+PointGenerationResult<D> generateStreamed(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                                          const PointGenerationOptions& options,
+                                          const FixedSeeds<D>& fixed = FixedSeeds<D>{}) {
+  PointGenerationResult<D> r;
+  r.stats = generateWellSpacedPointsStreamed<D>(domain, field, scale, options, fixed,
+                                                [&](const Vec<D>* points, const double* spacing, std::size_t n) {
+                                                  r.points.insert(r.points.end(), points, points + n);
+                                                  r.spacing.insert(r.spacing.end(), spacing, spacing + n);
+                                                });
+  return r;
+}
+
+/// The same seeds in the same order, and the same counts.
+template <int D>
+void expectSameGeneration(const PointGenerationResult<D>& want, const PointGenerationResult<D>& got) {
+  ASSERT_EQ(want.points.size(), got.points.size());
+  ASSERT_EQ(got.points.size(), got.spacing.size());
+  for (std::size_t i = 0; i < want.points.size(); ++i) {
+    ASSERT_EQ(want.points[i], got.points[i]) << "seed " << i;
+    ASSERT_EQ(want.spacing[i], got.spacing[i]) << "seed " << i;
+  }
+  const PointGenerationStats &a = want.stats, &b = got.stats;
+  EXPECT_EQ(a.octreeLeaves, b.octreeLeaves);
+  EXPECT_EQ(a.balanceSplits, b.balanceSplits);
+  EXPECT_EQ(a.unresolvedLeaves, b.unresolvedLeaves);
+  EXPECT_EQ(a.octreeDepth, b.octreeDepth);
+  EXPECT_EQ(a.candidatesGenerated, b.candidatesGenerated);
+  EXPECT_EQ(a.candidates, b.candidates);
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.fixedPoints, b.fixedPoints);
+  EXPECT_EQ(a.tiles, b.tiles);
+  EXPECT_EQ(a.tileLevel, b.tileLevel);
+  EXPECT_EQ(a.haloSeeds, b.haloSeeds);
+  EXPECT_EQ(a.maxSpacing, b.maxSpacing);
+}
+
+/// Random scenes generated in memory and streamed: with the default blocks on 2 threads, and
+/// with blocks of a few hundred leaves (many blocks: tiles with neighbours in other blocks) on 1
+/// and 2 threads.
+template <int D>
+void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
+  std::uint64_t manyBlocks = 0;
+  for (std::uint64_t s = firstSeed; s < firstSeed + 6; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    Run<D> run = runScene<D>(s, cap, 2, 3 + s);
+    PointGenerationOptions o;
+    o.seed = 3 + s;
+    o.threads = 2;
+    expectSameGeneration(run.result, generateStreamed(*run.domain, *run.field, run.scale, o));
+    o.blockLeaves = 300;
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE("small blocks, threads " + std::to_string(threads));
+      o.threads = threads;
+      const PointGenerationResult<D> streamed = generateStreamed(*run.domain, *run.field, run.scale, o);
+      expectSameGeneration(run.result, streamed);
+      manyBlocks += streamed.stats.blocks >= 8;
+    }
+  }
+  EXPECT_GE(manyBlocks, 6u) << "too few scenes cut into many blocks";
+}
+
+TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes3D) { compareStreamedOnRandomScenes<3>(40, 0.07); }
+
+TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes2D) { compareStreamedOnRandomScenes<2>(60, 0.02); }
+
+// Fixed seeds lead both; the cube cut into blocks of eight tiles (2 x 2 x 2: a tile depends on
+// tiles up to 2^D - 1 tiles away, across several blocks) and into blocks of one tile.
+TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const double h = 0.02;
+  auto field = makeConstantField<3>(h);
+  FixedSeeds<3> fixed;
+  for (int i = 0; i * 1.5 * h <= 1; ++i)
+    for (int j = 0; j * 1.5 * h <= 1; ++j) {
+      fixed.points.push_back(Vec<3>{{i * 1.5 * h, 0.3, j * 1.5 * h}});
+      fixed.spacing.push_back(h);
+    }
+  PointGenerationOptions o;
+  o.seed = 11;
+  const auto want = generateWellSpacedPoints(cube, *field, 1.0, o, fixed);
+  ASSERT_EQ(want.stats.tiles, 512u);
+  for (const auto& [blockLeaves, blocks] : {std::pair{20000u, 64u}, std::pair{5000u, 512u}})
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE("block leaves " + std::to_string(blockLeaves) + ", threads " + std::to_string(threads));
+      o.blockLeaves = blockLeaves;
+      o.threads = threads;
+      const PointGenerationResult<3> streamed = generateStreamed(cube, *field, 1.0, o, fixed);
+      EXPECT_EQ(streamed.stats.blocks, blocks);
+      expectSameGeneration(want, streamed);
+    }
+  EXPECT_THROW(generateStreamed(cube, *field, 1.0, o, FixedSeeds<3>{{Vec<3>{}}, {}}), std::invalid_argument);
+  o.maxPoints = 1000;
+  EXPECT_THROW(generateStreamed(cube, *field, 1.0, o), LimitError);
+}
+
 // The filter's seed grid answers what a scan of all seeds answers, with the same arithmetic:
 // seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
 // cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of

@@ -132,7 +132,42 @@ struct NodeFilter {
   }
 };
 
+/// The split rule's threshold of each level: a node of side s splits while min g < sqrt(D) s / L.
+template <int D>
+std::array<double, kMaxTreeLevel + 1> splitThresholds(double rootSide, int oversampling) {
+  std::array<double, kMaxTreeLevel + 1> threshold;
+  for (int l = 0; l <= kMaxTreeLevel; ++l)
+    threshold[l] = std::sqrt(double(D)) / oversampling * (rootSide / double(std::uint64_t{1} << l));
+  return threshold;
+}
+
+/// The first level below `level` whose threshold an upper bound hi of g does not exceed: every
+/// descendant above it splits, whatever its own lower bound (which is <= g <= hi).
+int firstUnforcedLevel(const std::array<double, kMaxTreeLevel + 1>& threshold, int level, double hi) {
+  int m = level + 1;
+  while (m < kMaxTreeLevel && threshold[m] > hi) ++m;
+  return m;
+}
+
 }  // namespace
+
+template <int D>
+int BalancedOctree<D>::coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                                         int oversampling) {
+  const AABB<D> domainBox = domain.bounds();
+  if (domainBox.empty()) return 0;
+  const double rootSide = domainBox.maxExtent();
+  AABB<D> rootBox;
+  for (int i = 0; i < D; ++i) {
+    rootBox.lo[i] = domainBox.lo[i];
+    rootBox.hi[i] = domainBox.lo[i] + rootSide;
+  }
+  if (domain.classify(rootBox) == BoxClass::Outside) return 0;
+  const Interval b = field.bounds(rootBox);
+  const auto threshold = splitThresholds<D>(rootSide, oversampling);
+  if (!(scale * b.lo < threshold[0])) return 0;  // the root is the only leaf
+  return firstUnforcedLevel(threshold, 0, scale * b.hi);
+}
 
 template <int D>
 AABB<D> BalancedOctree<D>::nodeBox(int level, const ICoord<D>& c) const {
@@ -199,15 +234,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   auto t0 = std::chrono::steady_clock::now();
 
-  std::array<double, kMaxTreeLevel + 1> threshold;
-  for (int l = 0; l <= kMaxTreeLevel; ++l) threshold[l] = std::sqrt(double(D)) / options.oversampling * side(l);
-  // The first level below `level` whose threshold an upper bound hi does not exceed: every
-  // descendant above it splits, whatever its own lower bound (which is <= g <= hi).
-  auto firstUnforcedLevel = [&](int level, double hi) {
-    int m = level + 1;
-    while (m < kMaxTreeLevel && threshold[m] > hi) ++m;
-    return m;
-  };
+  const auto threshold = splitThresholds<D>(rootSide_, options.oversampling);
 
   // Splits of each level, sorted by code.
   std::vector<std::vector<SplitNode>> levels(kMaxTreeLevel + 1);
@@ -226,7 +253,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
     return;
   }
   SplitNode root;
-  root.forcedUntil = std::uint8_t(firstUnforcedLevel(0, rootBounds.hi));
+  root.forcedUntil = std::uint8_t(firstUnforcedLevel(threshold, 0, rootBounds.hi));
   root.leavesProven = monotoneBounds && rootBounds.lo >= threshold[root.forcedUntil];
   root.inside = rootClass == BoxClass::Inside;
   levels[0].push_back(root);
@@ -259,7 +286,12 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
   // evaluated unless an ancestor's bounds decided them. Two passes over fixed chunks of the
   // parents: decide (one byte per child), then write the splits at their final places.
   constexpr std::uint8_t kSplit = 0x80, kEvaluated = 0x40, kProven = 0x20, kUntil = 0x1f;
-  std::atomic<std::uint64_t> keptLeaves{0}, unresolved{0}, evaluations{0}, forced{0}, classifications{0};
+  std::atomic<std::uint64_t> keptLeaves{0}, unresolved{0}, unresolvedInBlock{0}, evaluations{0}, forced{0},
+      classifications{0};
+  // Whether the node (level >= blockLevel, code) lies in the block.
+  auto inBlock = [&](int level, std::uint64_t code) {
+    return (code >> (D * (level - blockLevel))) == options.blockCode;
+  };
   int deepest = 0;
   for (int level = 0; level < kMaxTreeLevel && !levels[level].empty(); ++level) {
     deepest = level;
@@ -307,8 +339,9 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
             } else if (child == kMaxTreeLevel) {
               ++leavesHere;
               ++unresolvedHere;
+              if (inBlock(child, code)) ++unresolvedInBlock;
             } else {
-              const int until = firstUnforcedLevel(child, b.hi);
+              const int until = firstUnforcedLevel(threshold, child, b.hi);
               const bool proven = monotoneBounds && b.lo >= threshold[until];
               decision[c] = kSplit | kEvaluated | (proven ? kProven : 0) | std::uint8_t(until);
             }
@@ -355,6 +388,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
     });
   }
   stats_.unresolvedLeaves = unresolved;
+  stats_.blockUnresolvedLeaves = unresolvedInBlock;
   stats_.boundEvaluations += evaluations;
   stats_.forcedSplits = forced;
   stats_.secondsSplit = secondsSince(t0);
@@ -445,6 +479,9 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
       added.push_back(n);
     }
     stats_.balanceNodes += added.size();
+    stats_.blockBalanceSplits +=
+        std::uint64_t(std::count_if(added.begin(), added.end(), [&](const SplitNode& n) { return inBlock(up, n.code); })) *
+        (kChildren - 1);
     const std::size_t before = upper.size();
     upper.insert(upper.end(), added.begin(), added.end());
     std::inplace_merge(upper.begin(), upper.begin() + long(before), upper.end(),

@@ -22,6 +22,10 @@ struct PointGenerationOptions {
   int oversampling = 2;        ///< L: L^D stratified candidates per octree leaf
   int threads = 0;             ///< worker threads; 0: all cores
   std::uint64_t maxPoints = 100'000'000;  ///< refuse (LimitError) before larger work
+  /// Streamed generation only: the most leaves one block of the octree should hold (blocks are
+  /// halved until they fit, down to the coarsest leaf level; a block holds whole tiles). It
+  /// bounds the memory, never changes the points.
+  std::uint64_t blockLeaves = std::uint64_t{1} << 22;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 
@@ -36,6 +40,7 @@ struct PointGenerationStats {
   std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
   std::uint64_t tiles = 0;               ///< tiles of the parallel filter
   int tileLevel = 0;
+  std::uint64_t blocks = 0;              ///< streamed only: octree blocks filtered one after the other
   std::uint64_t haloSeeds = 0;           ///< seeds loaded from neighbour tiles (and fixed ones), summed over tiles
   double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
   double secondsOctree = 0;
@@ -78,5 +83,25 @@ template <int D>
 PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
                                                   double scale, const PointGenerationOptions& options,
                                                   const FixedSeeds<D>& fixed = FixedSeeds<D>{});
+
+/// Receives seeds in order: n points with their g (valid during the call only).
+template <int D>
+using SeedSink = std::function<void(const Vec<D>* points, const double* spacing, std::size_t n)>;
+
+/// @brief generateWellSpacedPoints with bounded memory: the same seeds, in the same order, handed
+/// to sink (the fixed seeds first, then the tiles' in tile order) instead of gathered. The octree
+/// is built in blocks (nodes of a tree level, see PointGenerationOptions::blockLeaves) twice: a
+/// first pass counts the leaves (the tile level depends on the count, as in memory), the second
+/// filters block after block in Morton order. A tile is filtered once its neighbours of lower
+/// colour are (those in blocks ahead are filtered early, their blocks built on demand); its
+/// seeds are emitted with its block and freed once its neighbours of higher colour are filtered;
+/// a block's leaves are freed once all its tiles are filtered. Memory: a few blocks' leaves and
+/// the seeds of the tiles along the front, not the whole set.
+/// @return the statistics of generateWellSpacedPoints (the same counts; secondsMerge: in sink)
+/// @throw LimitError, std::invalid_argument as generateWellSpacedPoints, or what sink throws
+template <int D>
+PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain, const SpacingField<D>& field,
+                                                      double scale, const PointGenerationOptions& options,
+                                                      const FixedSeeds<D>& fixed, const SeedSink<D>& sink);
 
 }  // namespace wellspaced

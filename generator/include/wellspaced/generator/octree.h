@@ -46,6 +46,11 @@ struct OctreeStats {
   std::uint64_t boundEvaluations = 0;  ///< calls of the bound of g (uniform blocks need none)
   std::uint64_t forcedSplits = 0;      ///< nodes split because an ancestor's upper bound proved it
   std::uint64_t classifications = 0;   ///< box classifications against the domain
+  /// Of balanceSplits and unresolvedLeaves, those inside the block (all for a whole tree): a
+  /// block's are the global tree's there, so the sums over a partition into blocks are the
+  /// global counts.
+  std::uint64_t blockBalanceSplits = 0;
+  std::uint64_t blockUnresolvedLeaves = 0;
   int depth = 0;                       ///< deepest leaf level
   int coarsestLeafLevel = 0;           ///< every leaf is at this level or deeper
   double secondsSplit = 0;             ///< the split rule (bounds and classification)
@@ -109,6 +114,10 @@ class BalancedOctree {
   /// threshold of every coarser level. Blocks (OctreeOptions::blockLevel) go up to this level.
   int coarsestLeafLevel() const { return stats_.coarsestLeafLevel; }
   const OctreeStats& stats() const { return stats_; }
+  /// @brief coarsestLeafLevel() of the tree of these arguments, without building it (what the
+  /// block builds of a streamed generation need to know first).
+  static int coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                               int oversampling);
 
  private:
   template <class Bounds>

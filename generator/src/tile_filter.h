@@ -1,0 +1,426 @@
+/// @file tile_filter.h
+/// @brief The interior filter's unit of work, shared by the in-memory and the streamed
+///        generation: tiles (the leaves under one node of the tile level), the oversampling and
+///        greedy selection of one tile (TileFilter), and the choice of the tile level.
+#pragma once
+
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <new>
+#include <utility>
+#include <vector>
+
+#include "format_count.h"
+#include "seed_index.h"
+#include "wellspaced/errors.h"
+#include "wellspaced/generator/generate_points.h"
+#include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/random.h"
+
+namespace wellspaced {
+
+inline double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The filter's unit of work: the leaves under one tree node of the tile level.
+struct Tile {
+  std::uint64_t code = 0;     ///< Morton code at the tile level
+  std::size_t leafBegin = 0;  ///< its leaves are a contiguous Morton range
+  std::size_t leafEnd = 0;
+  int colour = 0;             ///< parity class: tiles of one colour are filtered independently
+};
+
+/// The seeds a tile accepted, in the order it accepted them (in a worker's SeedPool).
+template <int D>
+struct TileSeeds {
+  const SpacedPoint<D>* begin() const { return data; }
+  const SpacedPoint<D>* end() const { return data + size; }
+  const SpacedPoint<D>* data = nullptr;
+  std::size_t size = 0;
+};
+
+/// Ask the kernel to back the whole 2 MiB pages of [data, data + bytes) with huge pages: the
+/// first touch of fresh 4 KiB pages dominates filling a large array (measured: 0.22 s against
+/// 0.03 s for 24 MB on the benchmark machine).
+inline void adviseHugePages(const void* data, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+/// The tiles' seeds of one worker, in blocks of huge pages that live until the seeds are merged:
+/// no allocation per tile, few page faults (they dominate filling fresh memory), and the blocks
+/// are mapped directly, so that freeing them returns them to the system (malloc may keep them).
+template <int D>
+class SeedPool {
+ public:
+  SeedPool() = default;
+  SeedPool(const SeedPool&) = delete;
+  SeedPool& operator=(const SeedPool&) = delete;
+  ~SeedPool() {
+    for (const auto& [block, bytes] : blocks_) munmap(block, bytes);
+  }
+
+  /// Copy [first, last) into the pool; the copy stays valid as long as the pool.
+  /// @throw std::bad_alloc if the system refuses the memory
+  TileSeeds<D> keep(const SpacedPoint<D>* first, const SpacedPoint<D>* last) {
+    const std::size_t n = std::size_t(last - first);
+    if (n > room_) {
+      const std::size_t bytes = (n * sizeof(SpacedPoint<D>) / kHugePage + 1) * kHugePage;
+      void* block = mapAligned(bytes);
+      blocks_.emplace_back(block, bytes);
+      next_ = static_cast<SpacedPoint<D>*>(block);
+      room_ = bytes / sizeof(SpacedPoint<D>);
+    }
+    SpacedPoint<D>* copy = std::uninitialized_copy(first, last, next_) - n;
+    next_ += n;
+    room_ -= n;
+    return {copy, n};
+  }
+
+ private:
+  static constexpr std::size_t kHugePage = std::size_t{1} << 21;
+
+  /// bytes (a multiple of kHugePage) of fresh memory at a huge page boundary, advised to use
+  /// huge pages.
+  static void* mapAligned(std::size_t bytes) {
+    void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+    const std::uintptr_t aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
+    const std::size_t head = aligned - start;  // unmap what sticks out on either side
+    if (head > 0) munmap(raw, head);
+    munmap(reinterpret_cast<void*>(aligned + bytes), kHugePage - head);
+    adviseHugePages(reinterpret_cast<void*>(aligned), bytes);
+    return reinterpret_cast<void*>(aligned);
+  }
+
+  std::vector<std::pair<void*, std::size_t>> blocks_;  ///< (start, bytes)
+  SpacedPoint<D>* next_ = nullptr;
+  std::size_t room_ = 0;  ///< seeds that still fit in the last block
+};
+
+/// What filtering one tile found and cost (thread seconds).
+struct TileWork {
+  std::uint64_t candidates = 0;
+  std::uint64_t haloSeeds = 0;
+  double secondsCandidates = 0;
+  double secondsHalo = 0;
+  double secondsSelect = 0;
+};
+
+/// Add a tile's counts and thread seconds to the generation's.
+inline void addTileWork(PointGenerationStats& stats, const TileWork& w) {
+  stats.candidates += w.candidates;
+  stats.haloSeeds += w.haloSeeds;
+  stats.cpuSecondsCandidates += w.secondsCandidates;
+  stats.cpuSecondsHalo += w.secondsHalo;
+  stats.cpuSecondsSelect += w.secondsSelect;
+}
+
+/// A worker's memory, reused from tile to tile (nothing in it outlives a tile).
+template <int D>
+struct FilterScratch {
+  std::vector<SpacedPoint<D>> drawn;    ///< the candidates, in generation order
+  std::vector<std::uint16_t> priority;  ///< of drawn[i]
+  int bucketBits = 1;                   ///< the priority's top bits the counting sort uses
+  std::vector<std::uint32_t> bucketStart;
+  std::vector<Vec<D>> corners;          ///< of a leaf's stratified cells, plus half a hash unit
+  std::vector<SpacedPoint<D>> ordered;  ///< drawn, in priority order
+  std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
+  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds, then kept in the pool
+  TileSeedGrid<D> seeds;
+  SeedPool<D> pool;                     ///< the seeds of the worker's tiles, until the merge
+};
+
+/// The oversampling and the greedy filter of one tile at a time. A tile's seeds depend only on
+/// its own leaves, the fixed seeds and the seeds of its neighbours of lower colour: any schedule
+/// that filters a tile after those neighbours gives the same seeds.
+template <int D>
+class TileFilter {
+ public:
+  /// @param tileLevel the tree level of the tiles (see chooseTileLevel)
+  TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
+             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel)
+      : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling), seedHash_(mix64(seed)),
+        fixed_(fixed), tileLevel_(tileLevel) {
+    cellsPerLeaf_ = 1;
+    for (int k = 0; k < D; ++k) cellsPerLeaf_ *= oversampling;
+    // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
+    // hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis).
+    cellOffsets_.resize(std::size_t(cellsPerLeaf_));
+    for (int j = 0; j < cellsPerLeaf_; ++j)
+      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
+        cellOffsets_[j][k] = rest % oversampling + 0.5 * kAxisUnit;
+    fixedByTile_.resize(fixed.points.size());
+    for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
+    std::sort(fixedByTile_.begin(), fixedByTile_.end());
+  }
+
+  /// @brief The tiles of leaves (sorted in Morton order, e.g. a tree's or a block's): the runs of
+  /// leaves under one node of the tile level, in Morton order.
+  /// @throw LimitError if a tile would hold 2^32 candidates or more
+  std::vector<Tile> tilesOf(const std::vector<OctreeLeaf>& leaves) const {
+    std::vector<Tile> tiles;
+    const int tileShift = D * (kMaxTreeLevel - tileLevel_);
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+      const std::uint64_t code = leaves[i].code >> tileShift;
+      if (tiles.empty() || tiles.back().code != code) {
+        if (!tiles.empty()) tiles.back().leafEnd = i;
+        tiles.push_back({code, i, i, colourOf(code)});
+      }
+    }
+    if (!tiles.empty()) tiles.back().leafEnd = leaves.size();
+    for (const Tile& t : tiles)
+      if (double(t.leafEnd - t.leafBegin) * cellsPerLeaf_ >= 4294967296.0)
+        throw LimitError("a filter tile holds " + formatCount(double(t.leafEnd - t.leafBegin) * cellsPerLeaf_) +
+                         " candidates, more than 2^32; the spacing varies too much for one tile");
+    return tiles;
+  }
+
+  /// The parity class of the tile with this code: tiles of one colour are filtered independently.
+  static int colourOf(std::uint64_t code) {
+    const ICoord<D> c = mortonDecode<D>(code);
+    int colour = 0;
+    for (int k = 0; k < D; ++k) colour |= int(c[k] & 1) << k;
+    return colour;
+  }
+
+  /// @brief Filter a tile: its seeds, in the order it accepted them, are left in scratch.accepted.
+  /// @param tile one of tilesOf(tree.leaves())
+  /// @param tree the tree (or block) holding the tile's leaves
+  /// @param seedsOf seedsOf(code) -> const TileSeeds<D>*: the seeds of the tile with this code of
+  ///        lower colour than tile's, or nullptr when that tile has no leaves
+  template <class SeedsOf>
+  TileWork filter(const Tile& tile, const BalancedOctree<D>& tree, const SeedsOf& seedsOf,
+                  FilterScratch<D>& scratch) const {
+    TileWork work;
+    auto t0 = std::chrono::steady_clock::now();
+    const ICoord<D> tc = mortonDecode<D>(tile.code);
+    const AABB<D> tileBox = tree.nodeBox(tileLevel_, tc);
+    const Interval g = field_.bounds(tileBox);
+    const double gTop = scale_ * g.hi;
+    // A constant field has tight bounds: then no candidate needs field.value().
+    const double constantG = g.lo == g.hi ? scale_ * g.lo : 0;
+    scratch.seeds.reset(gTop);
+    drawCandidates(tile, tree, constantG, scratch);
+    work.candidates = scratch.drawn.size();
+    orderCandidates(scratch);
+    auto t1 = std::chrono::steady_clock::now();
+    work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
+
+    // The seeds that can conflict with a candidate: closer than its g <= gTop to the tile.
+    gatherHalo(tile, tileBox.expanded(gTop), seedsOf, scratch.halo);
+    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
+    scratch.seeds.layOut();
+    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.insert(s.x, s.g);
+    work.haloSeeds = scratch.halo.size();
+    auto t2 = std::chrono::steady_clock::now();
+    work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
+
+    // The greedy maximal independent set in priority order.
+    scratch.accepted.clear();
+    for (const SpacedPoint<D>& c : scratch.ordered) {
+      if (scratch.seeds.conflicts(c.x, c.g)) continue;
+      scratch.seeds.insert(c.x, c.g);
+      scratch.accepted.push_back(c);
+    }
+    work.secondsSelect = secondsSince(t2);
+    return work;
+  }
+
+ private:
+  /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
+  /// leaf's box is announced to the seed grid with the range of g of its candidates. Counts the
+  /// candidates per priority bucket on the way (about one bucket per candidate).
+  void drawCandidates(const Tile& tile, const BalancedOctree<D>& tree, double constantG,
+                      FilterScratch<D>& scratch) const {
+    const std::size_t most = (tile.leafEnd - tile.leafBegin) * std::size_t(cellsPerLeaf_);
+    scratch.drawn.resize(most);
+    scratch.priority.resize(most);
+    scratch.bucketBits = 1;
+    while (scratch.bucketBits < kPriorityBits && (std::size_t{1} << scratch.bucketBits) < most) ++scratch.bucketBits;
+    const int shift = kPriorityBits - scratch.bucketBits;
+    scratch.bucketStart.assign((std::size_t{1} << scratch.bucketBits) + 1, 0);
+    std::uint32_t* count = scratch.bucketStart.data() + 1;
+    scratch.corners.resize(std::size_t(cellsPerLeaf_));
+    std::size_t n = 0;
+    const auto& leaves = tree.leaves();
+    for (std::size_t li = tile.leafBegin; li < tile.leafEnd; ++li) {
+      const OctreeLeaf& leaf = leaves[li];
+      const AABB<D> box = tree.leafBox(leaf);
+      const double cell = (box.hi[0] - box.lo[0]) / oversampling_;
+      const double unit = cell * kAxisUnit;
+      for (int j = 0; j < cellsPerLeaf_; ++j)
+        for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell * cellOffsets_[j][k];
+      const std::uint64_t leafHash =
+          mix64(seedHash_ ^ nodeKey<D>(leaf.level, leaf.code >> (D * (kMaxTreeLevel - leaf.level))));
+      // Where the field's bounds are tight over the leaf (a constant term decides the min), g
+      // is known without evaluating it at each candidate.
+      double leafG = constantG;
+      if (leafG == 0) {
+        const Interval b = field_.bounds(box);
+        if (b.lo == b.hi) leafG = scale_ * b.lo;
+      }
+      const std::size_t first = n;
+      double gLo = leafG, gHi = leafG;
+      for (int j = 0; j < cellsPerLeaf_; ++j) {
+        // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
+        // (the top kPriorityBits).
+        const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
+        Vec<D> x;
+        for (int k = 0; k < D; ++k)
+          x[k] = scratch.corners[j][k] + unit * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
+        if (!leaf.inside && !domain_.contains(x)) continue;
+        double gx = leafG;
+        if (leafG == 0) {
+          gx = scale_ * field_.value(x);
+          gLo = n == first ? gx : std::min(gLo, gx);
+          gHi = std::max(gHi, gx);
+        }
+        const std::uint32_t priority = std::uint32_t(h >> (64 - kPriorityBits));
+        scratch.drawn[n] = {x, gx};
+        scratch.priority[n] = priority;
+        ++count[priority >> shift];
+        ++n;
+      }
+      if (n > first) scratch.seeds.announce(box, gLo, gHi, n - first);
+    }
+    scratch.drawn.resize(n);
+    scratch.priority.resize(n);
+  }
+
+  /// The candidates in priority order: a counting sort on the priorities, ties in generation
+  /// order (a random order fixed by the seed; a tile rarely has more than 2^16 candidates).
+  static void orderCandidates(FilterScratch<D>& scratch) {
+    auto& start = scratch.bucketStart;
+    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    const int shift = kPriorityBits - scratch.bucketBits;
+    const std::size_t n = scratch.drawn.size();
+    scratch.ordered.resize(n);
+    for (std::size_t i = 0; i < n; ++i) scratch.ordered[start[scratch.priority[i] >> shift]++] = scratch.drawn[i];
+  }
+
+  /// The fixed seeds of the tile and its neighbours, and the seeds of its neighbours of lower
+  /// colour, that lie in halo.
+  template <class SeedsOf>
+  void gatherHalo(const Tile& tile, const AABB<D>& halo, const SeedsOf& seedsOf,
+                  std::vector<SpacedPoint<D>>& out) const {
+    out.clear();
+    const ICoord<D> tc = mortonDecode<D>(tile.code);
+    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
+      ICoord<D> n = tc;
+      bool valid = true, self = true;
+      for (int k = 0, o = offset; k < D; ++k, o /= 3) {
+        const long v = long(tc[k]) + (o % 3) - 1;
+        valid = valid && v >= 0 && v < (long(1) << tileLevel_);
+        self = self && (o % 3) == 1;
+        n[k] = std::uint32_t(v);
+      }
+      if (!valid) continue;
+      const std::uint64_t code = mortonEncode<D>(n);
+      for (auto it = std::lower_bound(fixedByTile_.begin(), fixedByTile_.end(), std::make_pair(code, 0u));
+           it != fixedByTile_.end() && it->first == code; ++it)
+        if (halo.contains(fixed_.points[it->second])) out.push_back({fixed_.points[it->second], fixed_.spacing[it->second]});
+      if (self) continue;
+      if (colourOf(code) > tile.colour) continue;
+      const TileSeeds<D>* neighbour = seedsOf(code);
+      if (!neighbour) continue;
+      // The neighbour's seeds lie in its box, so only the axes where it is offset can leave the
+      // halo; appended without a branch (about one seed in five passes, unpredictably).
+      std::array<double, D> lo, hi;
+      for (int k = 0; k < D; ++k) {
+        const int o = offset / (k == 0 ? 1 : k == 1 ? 3 : 9) % 3;
+        lo[k] = o == 0 ? halo.lo[k] : -std::numeric_limits<double>::infinity();
+        hi[k] = o == 2 ? halo.hi[k] : std::numeric_limits<double>::infinity();
+      }
+      std::size_t kept = out.size();
+      out.resize(kept + neighbour->size);
+      for (const SpacedPoint<D>& s : *neighbour) {
+        bool in = true;
+        for (int k = 0; k < D; ++k) in &= (s.x[k] >= lo[k]) & (s.x[k] <= hi[k]);
+        out[kept] = s;
+        kept += in;
+      }
+      out.resize(kept);
+    }
+  }
+
+  /// The tile holding x (also tiles without leaves; points outside the root go to its border).
+  std::uint64_t tileOf(const Vec<D>& x) const {
+    const AABB<D> bounds = domain_.bounds();
+    const double side = bounds.maxExtent() / double(std::uint64_t{1} << tileLevel_);
+    const long last = (long(1) << tileLevel_) - 1;
+    ICoord<D> c;
+    for (int k = 0; k < D; ++k)
+      c[k] = std::uint32_t(std::clamp(long(std::floor((x[k] - bounds.lo[k]) / side)), 0L, last));
+    return mortonEncode<D>(c);
+  }
+
+  static constexpr int kPriorityBits = 16;
+  static constexpr int kBitsPerAxis = (64 - kPriorityBits) / D;
+  static constexpr double kAxisUnit = 1.0 / double(std::uint64_t{1} << kBitsPerAxis);
+  static constexpr std::uint64_t kAxisMask = (std::uint64_t{1} << kBitsPerAxis) - 1;
+
+  const CsgDomain<D>& domain_;
+  const SpacingField<D>& field_;
+  double scale_;
+  int oversampling_;
+  int cellsPerLeaf_ = 1;
+  std::uint64_t seedHash_;
+  const FixedSeeds<D>& fixed_;
+  int tileLevel_;
+  std::vector<std::array<double, D>> cellOffsets_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
+};
+
+
+/// The filter's tiles: their level and the bound of g that decided it.
+struct TilePlan {
+  int level = 0;
+  double maxSpacing = 0;  ///< sound upper bound of g over the root box
+};
+
+/// @brief The tile level: nodes no smaller than the largest g (so that same-colour tiles, one
+/// tile apart, cannot conflict) and no smaller than any leaf (so a leaf lies in one tile), of
+/// about 4096 candidates each: a tile's candidates and seed grid then stay in the L2 cache
+/// (measured: 1.07x faster than 32768, 1.13x than 512; the halo exchange stays cheap), and
+/// enough tiles that every colour keeps the workers busy (never depending on the thread count).
+/// Both generation modes call it with the same counts, so they cut the same tiles.
+/// @param leaves the tree's leaf count (> 0)
+/// @param minLeafLevel the level of the tree's largest leaf
+template <int D>
+TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, std::uint64_t leaves,
+                   int minLeafLevel, int cellsPerLeaf) {
+  const AABB<D> bounds = domain.bounds();
+  const double rootSide = bounds.maxExtent();
+  AABB<D> rootBox;
+  for (int k = 0; k < D; ++k) {
+    rootBox.lo[k] = bounds.lo[k];
+    rootBox.hi[k] = bounds.lo[k] + rootSide;
+  }
+  TilePlan plan;
+  plan.maxSpacing = scale * field.bounds(rootBox).hi;
+  auto side = [&](int level) { return rootSide / double(std::uint64_t{1} << level); };
+  while (plan.level < kMaxTreeLevel && side(plan.level + 1) >= plan.maxSpacing) ++plan.level;
+  plan.level = std::min(plan.level, minLeafLevel);
+  const double targetTiles = std::max(64.0, double(leaves) * cellsPerLeaf / 4096.0);
+  plan.level = std::min(plan.level, int(std::floor(std::log2(targetTiles) / D)));
+  return plan;
+}
+
+}  // namespace wellspaced
