@@ -1,5 +1,7 @@
 add_executable(bench_generate bench_generate.cpp)
 target_link_libraries(bench_generate PRIVATE wellspaced_plugin)
+add_executable(bench_stream bench_stream.cpp)
+target_link_libraries(bench_stream PRIVATE wellspaced_plugin)
 add_executable(bench_voxelize bench_voxelize.cpp)
 target_link_libraries(bench_voxelize PRIVATE wellspaced_csg)
 add_executable(bench_octree bench_octree.cpp)

@@ -14,11 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "peak_rss.h"
 #include "wellspaced/generator/random.h"
 #include "wellspaced/wellspaced.h"
 
 namespace {
 
+using wellspaced::bench::peakRssBytes;
+using wellspaced::bench::resetPeakRss;
 using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -27,21 +30,6 @@ double peakRssMiB() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_maxrss) / 1024.0;
-}
-
-/// Restart the kernel's peak resident set count (Linux: VmHWM), so that each workload's peak
-/// can be read alone; false where that is not possible.
-bool resetPeakRss() {
-  std::ofstream clear("/proc/self/clear_refs");
-  return bool(clear << "5");
-}
-
-/// The peak resident set since resetPeakRss(), in bytes (0 if unknown).
-double peakRssBytes() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) * 1024.0;
-  return 0;
 }
 
 /// Seconds to draw n uniform points in the unit cube and write them as binary .ply (the best of

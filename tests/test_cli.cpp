@@ -105,6 +105,44 @@ TEST_F(Cli, SameSeedSameFilesForAnyThreadCount) {
   EXPECT_FALSE(readFile(c) == readFile(dir_ / "one.ply"));
 }
 
+// --stream writes what generate writes in memory, byte for byte, with the same report but its
+// times, for any thread count; limits are refused as in memory and leave no file.
+TEST_F(Cli, StreamWritesTheSameFilesAndReport) {
+  const std::string scene = example("graded-bracket.json");
+  const Outcome help = run("generate --help");
+  EXPECT_NE(help.out.find("--stream"), std::string::npos);
+  auto untimed = [&](const fs::path& report) {
+    nlohmann::json j = nlohmann::json::parse(readFile(report));
+    j.erase("seconds");
+    j.erase("threads");
+    j["boundary"].erase("seconds");
+    return j;
+  };
+  for (const char* ext : {"ply", "xyz"}) {
+    SCOPED_TRACE(ext);
+    const fs::path memory = dir_ / (std::string("memory.") + ext), memoryReport = dir_ / "memory.json";
+    ASSERT_EQ(run("generate " + scene + " -q -o " + memory.string() + " --report " + memoryReport.string()).code, 0);
+    for (const char* threads : {"1", "2"}) {
+      SCOPED_TRACE(std::string("threads ") + threads);
+      const fs::path streamed = dir_ / (std::string("streamed.") + ext), streamedReport = dir_ / "streamed.json";
+      ASSERT_EQ(run("generate " + scene + " -q --stream --threads " + threads + " -o " + streamed.string() +
+                    " --report " + streamedReport.string())
+                    .code,
+                0);
+      const std::string a = readFile(memory), b = readFile(streamed);
+      EXPECT_GT(a.size(), 10000u);
+      EXPECT_TRUE(a == b) << "the streamed file differs";
+      EXPECT_EQ(untimed(memoryReport), untimed(streamedReport));
+    }
+  }
+  EXPECT_NE(readFile(dir_ / "memory.ply").find("\nelement vertex 0000000000000"), std::string::npos);
+  const fs::path limited = dir_ / "limited.ply";
+  const Outcome small = run("generate " + scene + " -q --stream --max-points 2000 -o " + limited.string());
+  EXPECT_EQ(small.code, 1);
+  EXPECT_EQ(small.err.rfind("wellspaced: refused: the spacing needs more than ", 0), 0u) << small.err;
+  EXPECT_FALSE(fs::exists(limited));
+}
+
 TEST_F(Cli, ReportHasTheSpecKeysAndQuietIsSilent) {
   const fs::path out = dir_ / "s.xyz", report = dir_ / "r.json";
   const Outcome o = run("generate " + example("graded-bracket.json") + " --quiet -o " + out.string() + " --report " +

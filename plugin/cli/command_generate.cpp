@@ -1,4 +1,4 @@
-// wellspaced generate SCENE.json -o OUT.{xyz,ply} [--report R.json] [--seed N] [--threads N]
+// wellspaced generate SCENE.json -o OUT.{xyz,ply} [--stream] [--report R.json] [--seed N] [--threads N]
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -19,6 +19,7 @@ struct GenerateArgs {
   int threads = 0;
   std::uint64_t maxPoints = GenerateOptions{}.maxPoints;
   bool quiet = false;
+  bool stream = false;
 };
 
 int runGenerate(const GenerateArgs& a) {
@@ -30,17 +31,22 @@ int runGenerate(const GenerateArgs& a) {
   options.threads = a.threads;
   options.maxPoints = a.maxPoints;
   options.progress = [&](const std::string& phase, double f) { progress(phase, f); };
-  SeedSet seeds = generate(scene, options);
-  progress("write", 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  writeSeeds(seeds, a.output);
-  seeds.report.secondsWrite = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  seeds.report.secondsTotal += seeds.report.secondsWrite;
-  progress("write", 1);
+  Report r;
+  if (a.stream) {
+    r = generateToFile(scene, options, a.output);
+  } else {
+    SeedSet seeds = generate(scene, options);
+    progress("write", 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    writeSeeds(seeds, a.output);
+    r = std::move(seeds.report);
+    r.secondsWrite = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.secondsTotal += r.secondsWrite;
+    progress("write", 1);
+  }
   progress.finish();
-  if (!a.report.empty()) writeFileAtomically(a.report, reportToJson(seeds.report));
+  if (!a.report.empty()) writeFileAtomically(a.report, reportToJson(r));
   if (!a.quiet) {
-    const Report& r = seeds.report;
     std::fprintf(stderr, "%s: %llu points (alpha %.4g, scale %.4g, delta %.4g) in %.2f s\n", a.output.c_str(),
                  static_cast<unsigned long long>(r.points), r.lipschitz, r.scale, r.delta, r.secondsTotal);
   }
@@ -59,6 +65,9 @@ Runner addGenerateCommand(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-points", args->maxPoints, "refuse scenes that need more points (default 1e8)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--stream", args->stream,
+                "write the seeds block by block as they are made (Morton order of the octree's blocks), "
+                "with memory bounded by a few blocks instead of the whole set; the same file, byte for byte");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary on the terminal");
   return [cmd, args]() { return cmd->parsed() ? runGenerate(*args) : -1; };
 }

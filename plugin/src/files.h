@@ -64,6 +64,14 @@ class AtomicFile {
     fmt::format_to(std::back_inserter(text_), format, std::forward<Args>(args)...);
     if (text_.size() > (1 << 20)) flushText();
   }
+  /// Replace bytes already written at offset (from the file's start) and go on at the end.
+  /// @throw InputError on a write error
+  void overwrite(std::size_t offset, const std::string& bytes) {
+    flushText();
+    if (std::fseek(file_, long(offset), SEEK_SET) != 0) fail();
+    put(bytes.data(), bytes.size());
+    if (std::fseek(file_, 0, SEEK_END) != 0) fail();
+  }
   /// Close the temporary file without renaming it yet (see rename()). @throw InputError
   void close() {
     flushText();

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "boundary_pass.h"
+#include "seed_writer.h"
 #include "wellspaced/csg/voxelize.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/point_limit.h"
@@ -159,26 +160,32 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
   return report;
 }
 
+/// What the interior filter starts from: the report so far, its options and the boundary seeds.
 template <int D>
-SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  SeedSet out;
-  out.dimension = D;
-  out.report = prepareIn(scene, geometry, options);
-  Report& report = out.report;
+struct Generation {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  Report report;
+  PointGenerationOptions options;
+  FixedSeeds<D> fixed;
+  std::vector<std::uint8_t> fixedDimension;       ///< of each fixed seed (SeedSet::featureDimension)
+  std::vector<std::array<int, 3>> fixedSurfaces;  ///< of each fixed seed (SeedSet::surfaces)
+};
 
-  PointGenerationOptions po;
+/// Everything before the interior filter: the spacing, the point limit, the boundary pass (3D),
+/// whose seeds lead the result and repel the interior candidates.
+template <int D>
+Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+  Generation<D> g;
+  g.report = prepareIn(scene, geometry, options);
+  Report& report = g.report;
+  PointGenerationOptions& po = g.options;
   po.seed = report.seed;
   po.oversampling = scene.generator.oversampling;
   po.threads = options.threads;
   po.maxPoints = options.maxPoints;
   po.progress = options.progress;
-  // The boundary pass (3D): its seeds lead the result and repel the interior candidates.
-  FixedSeeds<D> fixed;
   BoundaryReport& boundary = report.boundary;
   boundary.ratio = scene.generator.boundaryRatio;
-  std::vector<std::uint8_t> fixedDimension;
-  std::vector<std::array<int, 3>> fixedSurfaces;
   refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints);
   if constexpr (D == 3) {
     if (scene.generator.conform) {
@@ -186,9 +193,9 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
       BoundarySeeds b = placeBoundarySeeds(*geometry.domain, *geometry.spacing, report.scale / boundary.ratio,
                                            report.seed, boundary);
       boundary.conform = true;
-      fixed = std::move(b.seeds);
-      fixedDimension = std::move(b.dimension);
-      fixedSurfaces = std::move(b.surfaces);
+      g.fixed = std::move(b.seeds);
+      g.fixedDimension = std::move(b.dimension);
+      g.fixedSurfaces = std::move(b.surfaces);
       if (options.progress) options.progress("boundary", 1);
     } else {
       boundary.skipped = "generator.conform is false";
@@ -196,26 +203,72 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   } else {
     boundary.skipped = "the boundary pass exists for dimension 3 only";
   }
-  PointGenerationResult<D> r = generateWellSpacedPoints(*geometry.domain, *geometry.spacing, report.scale, po, fixed);
-  report.generation = r.stats;
-  boundary.pointsByDimension[3] = r.points.size() - fixed.points.size();
-  report.points = r.points.size();
+  return g;
+}
+
+/// The filter's statistics into the report. @throw LimitError above the point limit
+template <int D>
+void reportGeneration(Generation<D>& g, const PointGenerationStats& stats, const GenerateOptions& options) {
+  Report& report = g.report;
+  report.generation = stats;
+  report.boundary.pointsByDimension[3] = stats.points - g.fixed.points.size();
+  report.points = stats.points;
   if (report.points > options.maxPoints) {
     throw LimitError("the scene produced " + std::to_string(report.points) + " points, more than the limit " +
                      std::to_string(options.maxPoints));
   }
+}
+
+template <int D>
+SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+  Generation<D> g = prepareGeneration(scene, geometry, options);
+  PointGenerationResult<D> r =
+      generateWellSpacedPoints(*geometry.domain, *geometry.spacing, g.report.scale, g.options, g.fixed);
+  reportGeneration(g, r.stats, options);
+  SeedSet out;
+  out.dimension = D;
   out.points.resize(r.points.size());
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     out.points[i] = {0, 0, 0};
     for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
   }
   out.spacing = std::move(r.spacing);
-  out.featureDimension = std::move(fixedDimension);
+  out.featureDimension = std::move(g.fixedDimension);
   out.featureDimension.resize(out.points.size(), 3);
-  out.surfaces = std::move(fixedSurfaces);
+  out.surfaces = std::move(g.fixedSurfaces);
   out.surfaces.resize(out.points.size(), {-1, -1, -1});
-  report.secondsTotal = secondsSince(start);
+  out.report = std::move(g.report);
+  out.report.secondsTotal = secondsSince(g.start);
   return out;
+}
+
+template <int D>
+Report generateToFileIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options,
+                        const std::string& path) {
+  Generation<D> g = prepareGeneration(scene, geometry, options);
+  // With feature columns, as generate() gives every seed set it makes.
+  SeedFileWriter writer(path, true);
+  std::size_t written = 0;
+  double secondsWrite = 0;
+  const SeedSink<D> sink = [&](const Vec<D>* points, const double* spacing, std::size_t n) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < n; ++i, ++written) {
+      std::array<double, 3> p{0, 0, 0};
+      for (int k = 0; k < D; ++k) p[k] = points[i][k];
+      const bool fixed = written < g.fixedDimension.size();
+      writer.add(p, spacing[i], fixed ? g.fixedDimension[written] : 3,
+                 fixed ? g.fixedSurfaces[written] : std::array<int, 3>{-1, -1, -1});
+    }
+    secondsWrite += secondsSince(t0);
+  };
+  const PointGenerationStats stats = generateWellSpacedPointsStreamed(*geometry.domain, *geometry.spacing,
+                                                                      g.report.scale, g.options, g.fixed, sink);
+  reportGeneration(g, stats, options);
+  const auto t0 = std::chrono::steady_clock::now();
+  writer.commit();
+  g.report.secondsWrite = secondsWrite + secondsSince(t0);
+  g.report.secondsTotal = secondsSince(g.start);
+  return std::move(g.report);
 }
 
 }  // namespace
@@ -233,6 +286,11 @@ double spacingAt(const Scene& scene, const Report& prepared, const std::array<do
 SeedSet generate(Scene& scene, const GenerateOptions& options) {
   return scene.dimension == 3 ? generateIn<3>(scene, scene.geometry3, options)
                               : generateIn<2>(scene, scene.geometry2, options);
+}
+
+Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path) {
+  return scene.dimension == 3 ? generateToFileIn<3>(scene, scene.geometry3, options, path)
+                              : generateToFileIn<2>(scene, scene.geometry2, options, path);
 }
 
 }  // namespace wellspaced

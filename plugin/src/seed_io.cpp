@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "files.h"
+#include "seed_writer.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/wellspaced.h"
 
@@ -50,52 +51,61 @@ void writeDoublePly(AtomicFile& f, std::size_t count, const std::vector<const ch
 
 }  // namespace
 
-void writeSeeds(const SeedSet& seeds, const std::string& path) {
-  const SeedFormat format = seedFormatFor(path);
-  AtomicFile f(path);
-  if (format == SeedFormat::Xyz) {
-    for (const auto& p : seeds.points) f.print("{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
-    f.commit();
+SeedFileWriter::SeedFileWriter(const std::string& path, bool features)
+    : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {
+  if (!ply_) return;
+  std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
+  countOffset_ = header.size();
+  header += fmt::format("{:0{}d}\nproperty double x\nproperty double y\nproperty double z\nproperty double spacing\n", 0,
+                        kPlyCountDigits);
+  if (features)
+    header += "property uchar dimension\nproperty int surface0\nproperty int surface1\nproperty int surface2\n";
+  file_.write(header + "end_header\n");
+}
+
+void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::uint8_t dimension,
+                         const std::array<int, 3>& surfaces) {
+  ++count_;
+  if (!ply_) {
+    file_.print("{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
     return;
   }
-  const bool features = !seeds.featureDimension.empty();
-  if (!features) {
-    writeDoublePly(f, seeds.points.size(), {"x", "y", "z", "spacing"}, [&](std::size_t i, double* v) {
-      const auto& p = seeds.points[i];
-      v[0] = p[0];
-      v[1] = p[1];
-      v[2] = p[2];
-      v[3] = seeds.spacing.empty() ? 0.0 : seeds.spacing[i];
-    });
-    f.commit();
-    return;
-  }
-  // Packed rows: 4 doubles, the dimension byte and 3 ints (little-endian, as this machine).
-  f.write(fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex {}\n"
-                      "property double x\nproperty double y\nproperty double z\nproperty double spacing\n"
-                      "property uchar dimension\nproperty int surface0\nproperty int surface1\n"
-                      "property int surface2\nend_header\n",
-                      kVersion, seeds.points.size()));
-  constexpr std::size_t kRow = 4 * sizeof(double) + 1 + 3 * sizeof(std::int32_t), kRowsPerBlock = 65536;
-  std::vector<char> block(kRow * kRowsPerBlock);
-  std::size_t filled = 0;
-  for (std::size_t i = 0; i < seeds.points.size(); ++i) {
-    char* row = block.data() + filled * kRow;
-    const double v[4] = {seeds.points[i][0], seeds.points[i][1], seeds.points[i][2],
-                         seeds.spacing.empty() ? 0.0 : seeds.spacing[i]};
-    std::memcpy(row, v, sizeof v);
-    row[sizeof v] = char(seeds.featureDimension[i]);
-    std::int32_t ids[3] = {-1, -1, -1};
-    if (!seeds.surfaces.empty())
-      for (int k = 0; k < 3; ++k) ids[k] = std::int32_t(seeds.surfaces[i][k]);
+  // Packed rows: 4 doubles and, with features, the dimension byte and 3 ints (little-endian, as
+  // this machine).
+  static_assert(sizeof(double) == 8, "PLY doubles are 8 bytes");
+  const double v[4] = {p[0], p[1], p[2], spacing};
+  const std::size_t rowBytes = sizeof v + (features_ ? 1 + 3 * sizeof(std::int32_t) : 0);
+  if (filled_ + rowBytes > rows_.size()) flushRows();
+  char* row = rows_.data() + filled_;
+  std::memcpy(row, v, sizeof v);
+  if (features_) {
+    row[sizeof v] = char(dimension);
+    const std::int32_t ids[3] = {surfaces[0], surfaces[1], surfaces[2]};
     std::memcpy(row + sizeof v + 1, ids, sizeof ids);
-    if (++filled == kRowsPerBlock) {
-      f.write(block.data(), filled * kRow);
-      filled = 0;
-    }
   }
-  f.write(block.data(), filled * kRow);
-  f.commit();
+  filled_ += rowBytes;
+}
+
+void SeedFileWriter::flushRows() {
+  file_.write(rows_.data(), filled_);
+  filled_ = 0;
+}
+
+void SeedFileWriter::commit() {
+  if (ply_) {
+    flushRows();
+    file_.overwrite(countOffset_, fmt::format("{:0{}d}", count_, kPlyCountDigits));
+  }
+  file_.commit();
+}
+
+void writeSeeds(const SeedSet& seeds, const std::string& path) {
+  const bool features = !seeds.featureDimension.empty();
+  SeedFileWriter writer(path, features);
+  for (std::size_t i = 0; i < seeds.points.size(); ++i)
+    writer.add(seeds.points[i], seeds.spacing.empty() ? 0.0 : seeds.spacing[i], features ? seeds.featureDimension[i] : 3,
+               seeds.surfaces.empty() ? std::array<int, 3>{-1, -1, -1} : seeds.surfaces[i]);
+  writer.commit();
 }
 
 void writeStars(const PlummerSampling& model, const PlummerStars& stars, const std::string& path) {

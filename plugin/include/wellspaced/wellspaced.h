@@ -118,6 +118,15 @@ struct SeedSet {
 /// @throw LimitError if the points or voxels would exceed the limits
 SeedSet generate(Scene& scene, const GenerateOptions& options);
 
+/// @brief generate() and writeSeeds() with bounded memory: the seeds are written to path as
+/// they are made, block by block of the octree in Morton order (see
+/// generateWellSpacedPointsStreamed), never all held. The file is byte for byte the one
+/// writeSeeds(generate(scene, options), path) writes, and the report the same but for the
+/// times (secondsWrite: writing, secondsTotal: all of it). Atomic as writeSeeds: a failure
+/// leaves no file.
+/// @throw InputError, LimitError as generate() and writeSeeds()
+Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path);
+
 /// @brief Make the scene's spacing ready to evaluate, as generate() does before it generates:
 /// build the distance grid if the formula has `boundary` terms, bound alpha, choose the scale.
 /// The spacing of the conflict test is then g(x) = scale * spacing(x) (see spacingAt).

@@ -1,0 +1,45 @@
+/// @file seed_writer.h
+/// @brief Seeds written one at a time, as writeSeeds writes them (which uses it): .xyz text or
+///        binary little-endian .ply, through an AtomicFile. The PLY vertex count has a fixed
+///        width (kPlyCountDigits digits, zero-padded), written as 0 and patched on commit, so a
+///        stream of seeds of unknown count gives the same bytes as a seed set written at once.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "files.h"
+
+namespace wellspaced {
+
+/// Digits of the PLY vertex count: any 64-bit count fits.
+constexpr int kPlyCountDigits = 20;
+
+class SeedFileWriter {
+ public:
+  /// @param path ending in .xyz or .ply
+  /// @param features whether the PLY rows carry the feature dimension and surfaces (see SeedSet)
+  /// @throw InputError for another extension or if the file cannot be created (message names it)
+  SeedFileWriter(const std::string& path, bool features);
+
+  /// Append one seed (2D seeds have z = 0). @throw InputError on a write error
+  void add(const std::array<double, 3>& p, double spacing, std::uint8_t dimension, const std::array<int, 3>& surfaces);
+
+  /// Write what is buffered, patch the count, give the file its name. @throw InputError
+  void commit();
+
+ private:
+  void flushRows();
+
+  bool ply_ = true;  // before file_: a bad extension is refused before the file is created
+  bool features_ = false;
+  AtomicFile file_;
+  std::uint64_t count_ = 0;
+  std::size_t countOffset_ = 0;  ///< where the PLY header's count is
+  std::vector<char> rows_ = std::vector<char>(std::size_t{1} << 22);  ///< PLY rows not written yet ...
+  std::size_t filled_ = 0;                                             ///< ... in its first bytes
+};
+
+}  // namespace wellspaced
