@@ -38,7 +38,8 @@ struct Tile {
   int colour = 0;             ///< parity class: tiles of one colour are filtered independently
 };
 
-/// The seeds a tile accepted, in the order it accepted them (in a worker's SeedPool).
+/// The seeds a tile accepted, in the order it accepted them (in memory: in a worker's SeedPool;
+/// streamed: in the tile's own vector).
 template <int D>
 struct TileSeeds {
   const SpacedPoint<D>* begin() const { return data; }
@@ -144,7 +145,7 @@ struct FilterScratch {
   std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
   std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds, then kept in the pool
   TileSeedGrid<D> seeds;
-  SeedPool<D> pool;                     ///< the seeds of the worker's tiles, until the merge
+  SeedPool<D> pool;                     ///< in memory: the seeds of the worker's tiles, until the merge
 };
 
 /// The oversampling and the greedy filter of one tile at a time. A tile's seeds depend only on

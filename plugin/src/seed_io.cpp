@@ -52,16 +52,7 @@ void writeDoublePly(AtomicFile& f, std::size_t count, const std::vector<const ch
 }  // namespace
 
 SeedFileWriter::SeedFileWriter(const std::string& path, bool features)
-    : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {
-  if (!ply_) return;
-  std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
-  countOffset_ = header.size();
-  header += fmt::format("{:0{}d}\nproperty double x\nproperty double y\nproperty double z\nproperty double spacing\n", 0,
-                        kPlyCountDigits);
-  if (features)
-    header += "property uchar dimension\nproperty int surface0\nproperty int surface1\nproperty int surface2\n";
-  file_.write(header + "end_header\n");
-}
+    : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {}
 
 void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::uint8_t dimension,
                          const std::array<int, 3>& surfaces) {
@@ -87,12 +78,24 @@ void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::ui
 }
 
 void SeedFileWriter::flushRows() {
+  if (!headerWritten_) {
+    std::string header =
+        fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
+    countOffset_ = header.size();
+    header += fmt::format("{:0{}d}\nproperty double x\nproperty double y\nproperty double z\nproperty double spacing\n",
+                          0, kPlyCountDigits);
+    if (features_)
+      header += "property uchar dimension\nproperty int surface0\nproperty int surface1\nproperty int surface2\n";
+    file_.write(header + "end_header\n");
+    headerWritten_ = true;
+  }
   file_.write(rows_.data(), filled_);
   filled_ = 0;
 }
 
 void SeedFileWriter::commit() {
   if (ply_) {
+    if (count_ == 0) features_ = false;  // as writeSeeds of an empty set (no feature dimensions)
     flushRows();
     file_.overwrite(countOffset_, fmt::format("{:0{}d}", count_, kPlyCountDigits));
   }

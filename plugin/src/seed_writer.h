@@ -20,7 +20,9 @@ constexpr int kPlyCountDigits = 20;
 class SeedFileWriter {
  public:
   /// @param path ending in .xyz or .ply
-  /// @param features whether the PLY rows carry the feature dimension and surfaces (see SeedSet)
+  /// @param features whether the PLY rows carry the feature dimension and surfaces (see SeedSet);
+  ///        a file of no seeds has none (as an empty SeedSet: its header is written with the
+  ///        first rows)
   /// @throw InputError for another extension or if the file cannot be created (message names it)
   SeedFileWriter(const std::string& path, bool features);
 
@@ -37,6 +39,7 @@ class SeedFileWriter {
   bool features_ = false;
   AtomicFile file_;
   std::uint64_t count_ = 0;
+  bool headerWritten_ = false;
   std::size_t countOffset_ = 0;  ///< where the PLY header's count is
   std::vector<char> rows_ = std::vector<char>(std::size_t{1} << 22);  ///< PLY rows not written yet ...
   std::size_t filled_ = 0;                                             ///< ... in its first bytes
