@@ -1,6 +1,5 @@
 #include "wellspaced/generator/octree.h"
 
-#include <sys/mman.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -14,6 +13,7 @@
 #include <string>
 
 #include "flat_hash_map.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "format_count.h"
 #include "wellspaced/errors.h"
 
@@ -49,20 +49,6 @@ int keptChildren(const SplitNode& n) {
   int count = 0;
   for (int c = 0; c < (1 << D); ++c) count += childClass(n, c) != BoxClass::Outside;
   return count;
-}
-
-/// Room for n elements; large buffers are advised onto 2 MiB pages. Measured on the shared
-/// 2-core VM: allocating and first touching 32 MiB on 4 KiB pages takes 0.25 s (a page fault
-/// each), on 2 MiB pages 0.03 s.
-template <class T>
-void reserveLarge(std::vector<T>& v, std::size_t n) {
-  v.reserve(n);
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{1} << 21;
-  const std::size_t bytes = n * sizeof(T);
-  if (bytes < 2 * kHugePage) return;
-  const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(v.data()) + kHugePage - 1) & ~(kHugePage - 1);
-  const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(kHugePage - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
 }
 
 /// Runs produce(begin, end, out) over fixed chunks of [0, n) in parallel and returns the chunks'

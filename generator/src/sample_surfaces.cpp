@@ -16,6 +16,7 @@
 #include "format_count.h"
 #include "seed_index.h"
 #include "wellspaced/errors.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/random.h"
 
 namespace wellspaced {
@@ -351,10 +352,12 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     return mortonEncode<3>(c);
   };
   std::vector<std::uint64_t> codes;
-  codes.reserve(total);
+  reserveLarge(codes, total);
   for (const auto& list : lists)
     for (const Candidate& c : list) codes.push_back(codeAt(c.x, fineLevel));
-  std::vector<std::uint64_t> sorted = codes;
+  std::vector<std::uint64_t> sorted;
+  reserveLarge(sorted, total);
+  sorted.assign(codes.begin(), codes.end());
   arena.execute([&] { tbb::parallel_sort(sorted.begin(), sorted.end()); });
   // A coarser tile is a run of finer ones in Morton order.
   auto tilesAt = [&](int level) {
@@ -388,7 +391,9 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
   };
   // Into tile order, each tile's candidates in generation order.
-  std::vector<Candidate> candidates(total);
+  std::vector<Candidate> candidates;
+  reserveLarge(candidates, total);
+  candidates.resize(total);
   {
     std::vector<std::size_t> next(tiles.size());
     for (std::size_t t = 0; t < tiles.size(); ++t) next[t] = tiles[t].begin;

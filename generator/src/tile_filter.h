@@ -21,6 +21,7 @@
 #include "seed_index.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/generate_points.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/random.h"
 
@@ -47,21 +48,6 @@ struct TileSeeds {
   const SpacedPoint<D>* data = nullptr;
   std::size_t size = 0;
 };
-
-/// Ask the kernel to back the whole 2 MiB pages of [data, data + bytes) with huge pages: the
-/// first touch of fresh 4 KiB pages dominates filling a large array (measured: 0.22 s against
-/// 0.03 s for 24 MB on the benchmark machine).
-inline void adviseHugePages(const void* data, std::size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
 
 /// The tiles' seeds of one worker, in blocks of huge pages that live until the seeds are merged:
 /// no allocation per tile, few page faults (they dominate filling fresh memory), and the blocks

@@ -68,7 +68,7 @@ std::vector<SurfaceEntry> surfaceTable(const CsgDomain<3>& domain) {
 }
 
 BoundarySeeds placeBoundarySeeds(const CsgDomain<3>& domain, const SpacingField<3>& field, double boundaryScale,
-                                 std::uint64_t seed, BoundaryReport& report) {
+                                 std::uint64_t seed, int threads, BoundaryReport& report) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<int> first = firstSurfaceIndex(domain);
   auto indexOf = [&](const SurfaceId& s) { return first[s.primitive] + std::max(s.face, 0); };
@@ -80,6 +80,7 @@ BoundarySeeds placeBoundarySeeds(const CsgDomain<3>& domain, const SpacingField<
 
   SurfaceSamplingOptions surfaceOptions;
   surfaceOptions.seed = seed;
+  surfaceOptions.threads = threads;
   const SurfaceSeeds onSurfaces = sampleSurfaces(domain, field, boundaryScale, lower.seeds, surfaceOptions);
   report.surfaceCandidates = onSurfaces.candidates;
   report.surfaceCellsUnresolved = onSurfaces.unresolvedCells;

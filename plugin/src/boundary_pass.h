@@ -30,8 +30,9 @@ std::vector<SurfaceEntry> surfaceTable(const CsgDomain<3>& domain);
 /// ||p - q|| < min(g_b(p), g_b(q)), g_b = boundaryScale * field.
 /// @param boundaryScale the factor of Lemma 6 divided by the boundary ratio c
 /// @param seed randomness; the same seed gives the same seeds
+/// @param threads worker threads (0: all cores); the seeds never depend on it
 /// @param[out] report counts per dimension, candidates and seconds are filled in
 BoundarySeeds placeBoundarySeeds(const CsgDomain<3>& domain, const SpacingField<3>& field, double boundaryScale,
-                                 std::uint64_t seed, BoundaryReport& report);
+                                 std::uint64_t seed, int threads, BoundaryReport& report);
 
 }  // namespace wellspaced

@@ -8,6 +8,7 @@
 #include "seed_writer.h"
 #include "wellspaced/csg/voxelize.h"
 #include "wellspaced/errors.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/point_limit.h"
 #include "wellspaced/wellspaced.h"
 
@@ -191,7 +192,7 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
     if (scene.generator.conform) {
       if (options.progress) options.progress("boundary", 0);
       BoundarySeeds b = placeBoundarySeeds(*geometry.domain, *geometry.spacing, report.scale / boundary.ratio,
-                                           report.seed, boundary);
+                                           report.seed, options.threads, boundary);
       boundary.conform = true;
       g.fixed = std::move(b.seeds);
       g.fixedDimension = std::move(b.dimension);
@@ -229,7 +230,7 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   out.dimension = D;
   // Appended rather than resized and overwritten: filling fresh memory twice was a tenth of the
   // time at 10^6 seeds. The generator's copy goes at once (the peak memory).
-  out.points.reserve(r.points.size());
+  reserveLarge(out.points, r.points.size());
   for (const Vec<D>& p : r.points) {
     std::array<double, 3> q{0, 0, 0};
     for (int k = 0; k < D; ++k) q[k] = p[k];
