@@ -41,22 +41,25 @@ def run_measured(command, cwd):
     """Run a command in the folder cwd to its end; raise with its stderr when it fails. (A folder
     of the bench's own: CGAL writes its state to the working folder when an assertion fails.)
 
-    The peak RSS is the process's own (wait4's rusage), not the largest of all children so far.
+    The peak RSS is the process's own, measured by /usr/bin/time, whose child it is: a child of
+    this script would report this script's peak instead whenever that was larger (Linux keeps a
+    process's peak RSS across fork and exec), e.g. after the quality sub-box of 1e7 seeds.
     """
-    # Files, not pipes: a full pipe would block the child, and wait4 (for the rusage) must reap it.
-    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+    # Files, not pipes: a full pipe would block the child.
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err, \
+            tempfile.NamedTemporaryFile("r") as peak:
         start = time.perf_counter()
-        process = subprocess.Popen(command, cwd=cwd, stdout=out, stderr=err)
-        _, status, usage = os.wait4(process.pid, 0)
+        returncode = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", peak.name, *command], cwd=cwd, stdout=out,
+                                    stderr=err).returncode
         seconds = time.perf_counter() - start
-        process.returncode = os.waitstatus_to_exitcode(status)
         out.seek(0)
         err.seek(0)
         stdout, stderr = out.read(), err.read()
-    if process.returncode != 0:
-        raise RuntimeError(f"{' '.join(map(str, command))} failed (exit {process.returncode}): "
+        peak_kib = peak.read().split()
+    if returncode != 0:
+        raise RuntimeError(f"{' '.join(map(str, command))} failed (exit {returncode}): "
                            f"{stderr.strip()[-2000:] or stdout.strip()[-2000:]}")
-    return Measured(seconds, usage.ru_maxrss / 1024.0, stdout)
+    return Measured(seconds, float(peak_kib[-1]) / 1024.0, stdout)
 
 
 @dataclasses.dataclass

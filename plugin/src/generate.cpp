@@ -1,3 +1,7 @@
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -228,14 +232,18 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   reportGeneration(g, r.stats, options);
   SeedSet out;
   out.dimension = D;
-  // Appended rather than resized and overwritten: filling fresh memory twice was a tenth of the
-  // time at 10^6 seeds. The generator's copy goes at once (the peak memory).
+  // On huge pages (a page fault per 4 KiB page was a tenth of the time at 10^6 seeds) and in
+  // parallel (one thread would be most of what does not scale). The generator's copy goes at
+  // once (the peak memory).
   reserveLarge(out.points, r.points.size());
-  for (const Vec<D>& p : r.points) {
-    std::array<double, 3> q{0, 0, 0};
-    for (int k = 0; k < D; ++k) q[k] = p[k];
-    out.points.push_back(q);
-  }
+  out.points.resize(r.points.size());
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, r.points.size(), 1 << 16), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i)
+        for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
+    });
+  });
   r.points = {};
   out.spacing = std::move(r.spacing);
   out.featureDimension = std::move(g.fixedDimension);
