@@ -26,7 +26,7 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 
 /// Points per unit volume (area) of a generated set at constant spacing h, times h^d (measured at
 /// n = 10^6): chooses h for about n points.
-constexpr double kDensity3 = 0.555, kDensity2 = 0.56;
+constexpr double kDensity3 = 0.54, kDensity2 = 0.56;
 
 struct Row {
   int dimension = 3;

@@ -335,8 +335,10 @@ TEST(Octree, RefusesBeyondTheLeafLimit) {
 template <int D>
 class ReferenceOctree {
  public:
-  ReferenceOctree(const CsgDomain<D>& domain, const std::function<double(const AABB<D>&)>& lowerBound, int L)
-      : domain_(domain), rootLo_(domain.bounds().lo), rootSide_(domain.bounds().maxExtent()) {
+  /// @param rootSide the root cube's side (at the domain's lower corner), as the tree under test's
+  ReferenceOctree(const CsgDomain<D>& domain, const std::function<double(const AABB<D>&)>& lowerBound, int L,
+                  double rootSide)
+      : domain_(domain), rootLo_(domain.bounds().lo), rootSide_(rootSide) {
     split(0, 0, lowerBound, L);
     balance();
     if (splits_.empty() && classOf(0, 0) != BoxClass::Outside)
@@ -486,7 +488,7 @@ void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep
   const CsgDomain<D>& domain = *scene.domain;
   const FieldPtr<D>& field = scene.field;
   const auto lowerBound = [&](const AABB<D>& b) { return field->bounds(b).lo; };
-  const ReferenceOctree<D> reference(domain, lowerBound, L);
+  const ReferenceOctree<D> reference(domain, lowerBound, L, octreeRootSide(domain, *field, 1.0, L));
   ASSERT_GT(reference.leaves.size(), 20u);
   balanceNodes += reference.balanceNodes;
   OctreeOptions o;
@@ -498,7 +500,9 @@ void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep
   EXPECT_TRUE(balancedByBruteForce(fast));
   o.threads = 1;
   EXPECT_TRUE(sameLeaves(BalancedOctree<D>(domain, *field, 1.0, o).leaves(), reference.leaves)) << "1 thread";
+  o.rootSide = fast.rootSide();
   EXPECT_TRUE(sameLeaves(BalancedOctree<D>(domain, lowerBound, o).leaves(), reference.leaves)) << "lower bound only";
+  o.rootSide = 0;
   for (const OctreeLeaf& leaf : fast.leaves()) ASSERT_GE(int(leaf.level), fast.coarsestLeafLevel());
 
   for (int level = 1; level <= std::min(fast.coarsestLeafLevel(), D == 3 ? 2 : 3); ++level) {
@@ -538,14 +542,17 @@ TEST(Octree, ConstantSpacingIsOneUniformBlock) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
   const auto field = makeConstantField<3>(0.05);
   const BalancedOctree<3> tree(cube, *field, 1.0, OctreeOptions{});
-  EXPECT_EQ(tree.leaves().size(), 32768u);
+  // Leaves of side 0.9 * 2 * 0.05 / sqrt(3) (octreeRootSide: the root is 32 of them), 20 across.
+  EXPECT_NEAR(tree.rootSide(), 32 * 0.9 * 2 * 0.05 / std::sqrt(3.0), 1e-15);
+  EXPECT_EQ(tree.leaves().size(), 8000u);
   EXPECT_EQ(tree.stats().boundEvaluations, 1u);
   EXPECT_EQ(tree.stats().forcedSplits + 1, tree.stats().internalNodes);
   EXPECT_EQ(tree.coarsestLeafLevel(), 5);
   const CsgDomain<3> ball(makeSphere<3>(Vec<3>::filled(0.5), 0.45));
   const BalancedOctree<3> round(ball, *field, 1.0, OctreeOptions{});
   EXPECT_EQ(round.stats().boundEvaluations, 1u);
-  EXPECT_TRUE(sameLeaves(round.leaves(), ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2).leaves));
+  EXPECT_TRUE(sameLeaves(round.leaves(),
+                         ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2, round.rootSide()).leaves));
 }
 
 TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
@@ -651,7 +658,8 @@ TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes2D) { compareStreamedOnRando
 // tiles up to 2^D - 1 tiles away, across several blocks) and into blocks of one tile.
 TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
-  const double h = 0.02;
+  // Leaves of side 0.9 * 2 * h / sqrt(3), a hair above 1/64: the root is 64 of them, 512 tiles.
+  const double h = 0.01504;
   auto field = makeConstantField<3>(h);
   FixedSeeds<3> fixed;
   for (int i = 0; i * 1.5 * h <= 1; ++i)

@@ -315,8 +315,8 @@ class Writers : public Files {
   void SetUp() override {
     Files::SetUp();
     Scene scene = boxWithHole(0.1);
-    mesh_ = restrictToDomain(delaunayTetrahedralize(generate(scene, {}).points, 1), *scene.geometry3.domain,
-                             KeepRule::Circumcenter);
+    mesh_ = withoutUnusedVertices(restrictToDomain(delaunayTetrahedralize(generate(scene, {}).points, 1),
+                                                   *scene.geometry3.domain, KeepRule::Circumcenter));
     ASSERT_GT(mesh_.tets.size(), 300u);
   }
   TetMesh mesh_;

@@ -22,8 +22,8 @@ import numpy as np
 # (measured: K = 0.34 at 1e5 vertices, 0.31 at 1e6; the surface's share makes the difference).
 TETGEN_VERTICES_PER_VOLUME_BOUND = 0.32
 # Gmsh's mesh size s gives about 0.65 / s^3 vertices per unit volume (measured at 8e5), the
-# generator's spacing g about 0.555 / g^3 seeds: s = (0.65 / 0.555)^(1/3) g = 1.05 g.
-GMSH_SIZE_PER_SPACING = 1.05
+# generator's spacing g about 0.54 / g^3 seeds: s = (0.65 / 0.54)^(1/3) g = 1.06 g.
+GMSH_SIZE_PER_SPACING = 1.06
 # Mesh_3's sizes bound circumradii, not edges: its vertex count matches the generator's at sizes
 # of about this times g (measured on the cube at 1e5).
 MESH3_SIZE_PER_SPACING = 1.13

@@ -64,7 +64,7 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   t0 = std::chrono::steady_clock::now();
   int minLeafLevel = kMaxTreeLevel;
   for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
-  const TilePlan plan = planTiles(domain, field, scale, leaves.size(), minLeafLevel, cellsPerLeaf);
+  const TilePlan plan = planTiles(domain, field, scale, leaves.size(), minLeafLevel, L);
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
 

@@ -346,7 +346,7 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
 
   // 2. The same tiles as in memory; blocks merged up to the tile level so that each holds whole
   // tiles (a partition in Morton order still).
-  const TilePlan plan = planTiles(domain, field, scale, count.leaves, count.minLeafLevel, cellsPerLeaf);
+  const TilePlan plan = planTiles(domain, field, scale, count.leaves, count.minLeafLevel, options.oversampling);
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
   std::vector<BlockNode> blocks;

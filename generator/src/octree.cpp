@@ -138,11 +138,26 @@ int firstUnforcedLevel(const std::array<double, kMaxTreeLevel + 1>& threshold, i
 }  // namespace
 
 template <int D>
+double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling) {
+  const AABB<D> domainBox = domain.bounds();
+  const double extent = domainBox.maxExtent();
+  if (domainBox.empty() || !(extent > 0)) return extent;
+  const double gMin = scale * field.bounds(domainBox).lo;
+  const double leaf = BalancedOctree<D>::kLeafFill * oversampling * gMin / std::sqrt(double(D));
+  if (!(leaf > 0) || !std::isfinite(leaf) || leaf >= extent) return extent;
+  // leaf * 2^k for the least k that reaches the extent (exact: a power of two times leaf).
+  int k = int(std::ceil(std::log2(extent / leaf)));
+  while (std::ldexp(leaf, k) < extent) ++k;
+  while (k > 0 && std::ldexp(leaf, k - 1) >= extent) --k;
+  return std::ldexp(leaf, k);
+}
+
+template <int D>
 int BalancedOctree<D>::coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                                          int oversampling) {
   const AABB<D> domainBox = domain.bounds();
   if (domainBox.empty()) return 0;
-  const double rootSide = domainBox.maxExtent();
+  const double rootSide = octreeRootSide(domain, field, scale, oversampling);
   AABB<D> rootBox;
   for (int i = 0; i < D; ++i) {
     rootBox.lo[i] = domainBox.lo[i];
@@ -192,7 +207,7 @@ long BalancedOctree<D>::findLeaf(const Vec<D>& x) const {
 template <int D>
 BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                                   const OctreeOptions& options) {
-  build(domain,
+  build(domain, options.rootSide > 0 ? options.rootSide : octreeRootSide(domain, field, scale, options.oversampling),
         [&](const AABB<D>& box) {
           const Interval b = field.bounds(box);
           return Interval{scale * b.lo, scale * b.hi};
@@ -203,19 +218,22 @@ BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const SpacingField
 template <int D>
 BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const LowerBound& gLowerBound,
                                   const OctreeOptions& options) {
-  build(domain,
+  build(domain, options.rootSide > 0 ? options.rootSide : domain.bounds().maxExtent(),
         [&](const AABB<D>& box) { return Interval{gLowerBound(box), std::numeric_limits<double>::infinity()}; },
         false, options);
 }
 
 template <int D>
 template <class Bounds>
-void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, bool monotoneBounds,
-                              const OctreeOptions& options) {
+void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const Bounds& bounds,
+                              bool monotoneBounds, const OctreeOptions& options) {
   constexpr int kChildren = 1 << D;
   const AABB<D> domainBox = domain.bounds();
   rootLo_ = domainBox.lo;
-  rootSide_ = domainBox.maxExtent();
+  rootSide_ = rootSide;
+  if (!(rootSide >= domainBox.maxExtent()))
+    throw std::invalid_argument("octree: the root cube's side must reach the domain's largest extent " +
+                                std::to_string(domainBox.maxExtent()) + ", got " + std::to_string(rootSide));
   if (domainBox.empty()) return;
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   auto t0 = std::chrono::steady_clock::now();
@@ -609,5 +627,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, const Bounds& bounds, 
 
 template class BalancedOctree<2>;
 template class BalancedOctree<3>;
+template double octreeRootSide<2>(const CsgDomain<2>&, const SpacingField<2>&, double, int);
+template double octreeRootSide<3>(const CsgDomain<3>&, const SpacingField<3>&, double, int);
 
 }  // namespace wellspaced

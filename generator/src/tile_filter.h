@@ -143,8 +143,9 @@ class TileFilter {
   /// @param tileLevel the tree level of the tiles (see chooseTileLevel)
   TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
              std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel)
-      : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling), seedHash_(mix64(seed)),
-        fixed_(fixed), tileLevel_(tileLevel) {
+      : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
+        rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
+        tileLevel_(tileLevel) {
     cellsPerLeaf_ = 1;
     for (int k = 0; k < D; ++k) cellsPerLeaf_ *= oversampling;
     // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
@@ -350,7 +351,7 @@ class TileFilter {
   /// The tile holding x (also tiles without leaves; points outside the root go to its border).
   std::uint64_t tileOf(const Vec<D>& x) const {
     const AABB<D> bounds = domain_.bounds();
-    const double side = bounds.maxExtent() / double(std::uint64_t{1} << tileLevel_);
+    const double side = rootSide_ / double(std::uint64_t{1} << tileLevel_);
     const long last = (long(1) << tileLevel_) - 1;
     ICoord<D> c;
     for (int k = 0; k < D; ++k)
@@ -367,6 +368,7 @@ class TileFilter {
   const SpacingField<D>& field_;
   double scale_;
   int oversampling_;
+  double rootSide_;  ///< of the tree (octreeRootSide)
   int cellsPerLeaf_ = 1;
   std::uint64_t seedHash_;
   const FixedSeeds<D>& fixed_;
@@ -390,11 +392,13 @@ struct TilePlan {
 /// Both generation modes call it with the same counts, so they cut the same tiles.
 /// @param leaves the tree's leaf count (> 0)
 /// @param minLeafLevel the level of the tree's largest leaf
+/// @param oversampling L, as the tree's
 template <int D>
 TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, std::uint64_t leaves,
-                   int minLeafLevel, int cellsPerLeaf) {
+                   int minLeafLevel, int oversampling) {
   const AABB<D> bounds = domain.bounds();
-  const double rootSide = bounds.maxExtent();
+  const double rootSide = octreeRootSide(domain, field, scale, oversampling);
+  const double cellsPerLeaf = std::pow(double(oversampling), D);
   AABB<D> rootBox;
   for (int k = 0; k < D; ++k) {
     rootBox.lo[k] = bounds.lo[k];

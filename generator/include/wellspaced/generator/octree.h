@@ -25,7 +25,23 @@ struct OctreeOptions {
   /// At most coarsestLeafLevel(), so that no leaf is larger than the block.
   int blockLevel = 0;
   std::uint64_t blockCode = 0;
+  /// The root cube's side (length units, at least the domain's largest extent); 0: octreeRootSide
+  /// for a tree of a field, the domain's largest extent for a tree of a lower bound.
+  double rootSide = 0;
 };
+
+/// @brief The side of the root cube (at domain.bounds().lo) of the tree of g = scale * field: the
+/// domain's largest extent E, enlarged by a factor in [1, 2) so that the leaves where g is
+/// smallest (its lower bound over the domain's box) fill kLeafFill of their split threshold:
+/// side = kLeafFill * L * g_min / sqrt(D). With the root at E the leaves' fill depends on where
+/// the spacing falls between powers of two: anywhere in (1/2, 1], i.e. from 9.9 to 79 candidates
+/// per seed at L = 2 in 3D (measured 9.9 at fill 1, 14.5 at 0.87, 17.5 at 0.81, 20.9 at 0.75),
+/// and the quality with it: radius-edge p99 / max 1.103 / 1.388 at 9.9 candidates per seed,
+/// 1.072 / 1.276 at 16.5. A fixed fill of 0.9 gives about 13.6 per seed everywhere the spacing is
+/// smallest: the quality of the dense cases at the cost of the sparse one (bench/run).
+/// E itself where g_min is not positive and finite or a leaf of that side would cover the domain.
+template <int D>
+double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling);
 
 /// A leaf, identified by its level and the Morton code of its lower corner at kMaxTreeLevel;
 /// 8 bytes (the leaves are the tree's memory).
@@ -80,8 +96,8 @@ class BalancedOctree {
   /// Sound lower bound of g over a closed box.
   using LowerBound = std::function<double(const AABB<D>&)>;
 
-  /// @brief Build the tree of g = scale * field over the cube of side domain.bounds().maxExtent()
-  /// at bounds().lo. The field's sound bounds [lo, hi] over a node decide its whole subtree where
+  /// @brief Build the tree of g = scale * field over the cube of side options.rootSide (default
+  /// octreeRootSide) at domain.bounds().lo. The field's sound bounds [lo, hi] over a node decide its whole subtree where
   /// they can: levels whose threshold exceeds hi split without evaluation, and when lo reaches the
   /// threshold of the first other level, the nodes there are leaves (uniform blocks). This equals
   /// the per-node rule when the bounds are inclusion-monotone (a sub-box's lo is no lower), as the
@@ -89,7 +105,7 @@ class BalancedOctree {
   /// @param scale the factor of the spacing (> 0)
   /// @throw LimitError if more than options.maxLeaves leaves would be needed
   /// @throw std::invalid_argument if options.blockLevel is above coarsestLeafLevel() or the block
-  ///        code is not a node of that level
+  ///        code is not a node of that level, or options.rootSide is below the domain's extent
   BalancedOctree(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                  const OctreeOptions& options);
   /// @brief The same with only a lower bound of g, evaluated at every node (no uniform blocks).
@@ -118,10 +134,13 @@ class BalancedOctree {
   /// block builds of a streamed generation need to know first).
   static int coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                                int oversampling);
+  /// The share of its split threshold a leaf where g is smallest fills (see octreeRootSide).
+  static constexpr double kLeafFill = 0.9;
 
  private:
   template <class Bounds>
-  void build(const CsgDomain<D>& domain, const Bounds& bounds, bool monotoneBounds, const OctreeOptions& options);
+  void build(const CsgDomain<D>& domain, double rootSide, const Bounds& bounds, bool monotoneBounds,
+             const OctreeOptions& options);
 
   Vec<D> rootLo_;
   double rootSide_ = 1;
