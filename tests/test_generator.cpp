@@ -167,18 +167,29 @@ TEST(Generator, SameSeedSamePointsForAnyThreadCount) {
     ASSERT_EQ(one2d.result.points[i], two2d.result.points[i]);
 }
 
-TEST(Generator, FixedSeedsLeadAndRepelCandidates) {
-  // A plane of fixed seeds across the cube (a lattice of pitch 1.5 g), as the boundary pass
-  // will place lower-dimensional seeds before the interior.
-  CsgDomain<3> cube(boxNode(unitBox<3>()));
-  const double h = 0.05;
-  auto field = makeConstantField<3>(h);
+/// Fixed seeds of spacing h on a square lattice of pitch 1.5 h across the unit cube, in the plane
+/// where coordinate `normal` is `at`.
+FixedSeeds<3> latticePlane(double h, int normal, double at) {
   FixedSeeds<3> fixed;
   for (int i = 0; i * 1.5 * h <= 1; ++i)
     for (int j = 0; j * 1.5 * h <= 1; ++j) {
-      fixed.points.push_back(Vec<3>{{i * 1.5 * h, j * 1.5 * h, 0.5}});
+      Vec<3> p;
+      p[normal] = at;
+      p[(normal + 1) % 3] = i * 1.5 * h;
+      p[(normal + 2) % 3] = j * 1.5 * h;
+      fixed.points.push_back(p);
       fixed.spacing.push_back(h);
     }
+  return fixed;
+}
+
+TEST(Generator, FixedSeedsLeadAndRepelCandidates) {
+  // A plane of fixed seeds across the cube, as the boundary pass places lower-dimensional seeds
+  // before the interior.
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const double h = 0.05;
+  auto field = makeConstantField<3>(h);
+  const FixedSeeds<3> fixed = latticePlane(h, 2, 0.5);
   PointGenerationOptions o;
   o.seed = 9;
   const auto r = generateWellSpacedPoints(cube, *field, 1.0, o, fixed);
@@ -661,12 +672,7 @@ TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
   // Leaves of side 0.9 * 2 * h / sqrt(3), a hair above 1/64: the root is 64 of them, 512 tiles.
   const double h = 0.01504;
   auto field = makeConstantField<3>(h);
-  FixedSeeds<3> fixed;
-  for (int i = 0; i * 1.5 * h <= 1; ++i)
-    for (int j = 0; j * 1.5 * h <= 1; ++j) {
-      fixed.points.push_back(Vec<3>{{i * 1.5 * h, 0.3, j * 1.5 * h}});
-      fixed.spacing.push_back(h);
-    }
+  const FixedSeeds<3> fixed = latticePlane(h, 1, 0.3);
   PointGenerationOptions o;
   o.seed = 11;
   const auto want = generateWellSpacedPoints(cube, *field, 1.0, o, fixed);

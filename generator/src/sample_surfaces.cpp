@@ -355,15 +355,30 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
   reserveLarge(codes, total);
   for (const auto& list : lists)
     for (const Candidate& c : list) codes.push_back(codeAt(c.x, fineLevel));
-  std::vector<std::uint64_t> sorted;
-  reserveLarge(sorted, total);
-  sorted.assign(codes.begin(), codes.end());
-  arena.execute([&] { tbb::parallel_sort(sorted.begin(), sorted.end()); });
+  // The fine cells that hold candidates, with their counts, in Morton order: candidates come in
+  // runs of one cell (a patch is refined depth first), so the runs are sorted, not the codes
+  // (measured: a fifth of the surfaces' filter at 10^6 seeds, and it did not scale).
+  std::vector<std::pair<std::uint64_t, std::size_t>> occupied;
+  for (std::size_t k = 0; k < codes.size(); ++k) {
+    if (occupied.empty() || occupied.back().first != codes[k]) occupied.emplace_back(codes[k], 0);
+    ++occupied.back().second;
+  }
+  arena.execute([&] { tbb::parallel_sort(occupied.begin(), occupied.end()); });
+  std::size_t distinct = 0;
+  for (const auto& run : occupied) {
+    if (distinct > 0 && occupied[distinct - 1].first == run.first) {
+      occupied[distinct - 1].second += run.second;
+    } else {
+      occupied[distinct++] = run;
+    }
+  }
+  occupied.resize(distinct);
   // A coarser tile is a run of finer ones in Morton order.
   auto tilesAt = [&](int level) {
     const int shift = 3 * (fineLevel - level);
     std::size_t n = 0;
-    for (std::size_t i = 0; i < sorted.size(); ++i) n += i == 0 || (sorted[i] >> shift) != (sorted[i - 1] >> shift);
+    for (std::size_t i = 0; i < occupied.size(); ++i)
+      n += i == 0 || (occupied[i].first >> shift) != (occupied[i - 1].first >> shift);
     return n;
   };
   int tileLevel = fineLevel;
@@ -377,15 +392,12 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
   const int shift = 3 * (fineLevel - tileLevel);
   std::vector<Tile> tiles;
   tiles.reserve(tileCount);
-  for (std::size_t i = 0; i < sorted.size(); ++i) {
-    const std::uint64_t code = sorted[i] >> shift;
-    if (tiles.empty() || tiles.back().code != code) {
-      if (!tiles.empty()) tiles.back().end = i;
-      tiles.push_back({code, i, i, {}, {}, {}});
-    }
+  for (std::size_t i = 0, first = 0; i < occupied.size(); first += occupied[i++].second) {
+    const std::uint64_t code = occupied[i].first >> shift;
+    if (tiles.empty() || tiles.back().code != code) tiles.push_back({code, first, first, {}, {}, {}});
+    tiles.back().end = first + occupied[i].second;
   }
-  if (!tiles.empty()) tiles.back().end = sorted.size();
-  std::vector<std::uint64_t>().swap(sorted);
+  std::vector<std::pair<std::uint64_t, std::size_t>>().swap(occupied);
   auto findTile = [&](std::uint64_t code) -> long {
     auto it = std::lower_bound(tiles.begin(), tiles.end(), code, [](const Tile& t, std::uint64_t c) { return t.code < c; });
     return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
