@@ -351,10 +351,17 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
       c[i] = std::uint32_t(std::clamp(long(std::floor((x[i] - region.lo[i]) / side(level))), 0L, last));
     return mortonEncode<3>(c);
   };
+  // Each candidate's fine cell, the lists in parallel (a serial part of the boundary pass).
+  std::vector<std::size_t> listStart(lists.size() + 1, 0);
+  for (std::size_t l = 0; l < lists.size(); ++l) listStart[l + 1] = listStart[l] + lists[l].size();
   std::vector<std::uint64_t> codes;
   reserveLarge(codes, total);
-  for (const auto& list : lists)
-    for (const Candidate& c : list) codes.push_back(codeAt(c.x, fineLevel));
+  codes.resize(total);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t l) {
+      for (std::size_t i = 0; i < lists[l].size(); ++i) codes[listStart[l] + i] = codeAt(lists[l][i].x, fineLevel);
+    });
+  });
   // The fine cells that hold candidates, with their counts, in Morton order: candidates come in
   // runs of one cell (a patch is refined depth first), so the runs are sorted, not the codes
   // (measured: a fifth of the surfaces' filter at 10^6 seeds, and it did not scale).
