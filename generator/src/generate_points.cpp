@@ -6,14 +6,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
 
 #include "tile_filter.h"
 #include "wellspaced/generator/octree.h"
-#include "wellspaced/generator/point_limit.h"
 
 namespace wellspaced {
 
@@ -21,37 +19,26 @@ template <int D>
 PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
                                                   double scale, const PointGenerationOptions& options,
                                                   const FixedSeeds<D>& fixed) {
-  if (fixed.points.size() != fixed.spacing.size())
-    throw std::invalid_argument("fixed seeds: " + std::to_string(fixed.points.size()) + " points but " +
-                                std::to_string(fixed.spacing.size()) + " spacing values");
+  checkGeneration(domain, field, scale, options, fixed);
   PointGenerationResult<D> result;
   PointGenerationStats& stats = result.stats;
   const int L = options.oversampling;
-  const int cellsPerLeaf = int(std::lround(std::pow(L, D)));
   auto report = [&](const char* phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
 
-  refuseAbovePointLimit(domain, field, scale, options.maxPoints);
-
   // 1. The balanced tree approximating g.
   auto t0 = std::chrono::steady_clock::now();
   report("octree", 0);
-  OctreeOptions treeOptions;
-  treeOptions.oversampling = L;
-  treeOptions.threads = options.threads;
-  // Measured: under one leaf per point at L = 2 (about 28 candidates per point); 4 leaves per
-  // point is far above what any spacing produces, so this refuses only oversized requests.
-  treeOptions.maxLeaves = options.maxPoints * 4;
   // Held so that its leaves are freed before the seeds are merged (the peak memory).
   std::optional<BalancedOctree<D>> tree;
-  tree.emplace(domain, field, scale, treeOptions);
+  tree.emplace(domain, field, scale, treeOptionsOf(options));
   const auto& leaves = tree->leaves();
   stats.octreeLeaves = leaves.size();
   stats.balanceSplits = tree->balanceSplits();
   stats.unresolvedLeaves = tree->unresolvedLeaves();
   stats.octreeDepth = tree->depth();
-  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf) * leaves.size();
+  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf<D>(L)) * leaves.size();
   stats.secondsOctree = secondsSince(t0);
   if (leaves.empty()) {
     result.points = fixed.points;
@@ -111,10 +98,8 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   std::vector<std::size_t> offset(tiles.size() + 1, fixed.points.size());
   for (std::size_t t = 0; t < tiles.size(); ++t) offset[t + 1] = offset[t] + seeds[t].size;
   const std::size_t total = offset.back();
-  result.points.reserve(total);
-  result.spacing.reserve(total);
-  adviseHugePages(result.points.data(), total * sizeof(Vec<D>));
-  adviseHugePages(result.spacing.data(), total * sizeof(double));
+  reserveLarge(result.points, total);
+  reserveLarge(result.spacing, total);
   result.points.resize(total);
   result.spacing.resize(total);
   std::copy(fixed.points.begin(), fixed.points.end(), result.points.begin());

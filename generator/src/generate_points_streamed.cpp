@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <unordered_map>
@@ -17,7 +16,6 @@
 
 #include "tile_filter.h"
 #include "wellspaced/generator/octree.h"
-#include "wellspaced/generator/point_limit.h"
 
 namespace wellspaced {
 
@@ -46,17 +44,14 @@ class BlockBuilder {
                const PointGenerationOptions& options)
       : domain_(domain), field_(field), scale_(scale), options_(options),
         coarsest_(BalancedOctree<D>::coarsestLeafLevel(domain, field, scale, options.oversampling)),
-        // As in memory: 4 leaves per point refuses only oversized requests.
-        maxLeaves_(options.maxPoints * 4) {}
+        maxLeaves_(treeOptionsOf(options).maxLeaves) {}
 
   int coarsestLeafLevel() const { return coarsest_; }
 
   /// @brief The global tree's leaves inside the block.
   /// @param maxLeaves refuse (LimitError) a block of more leaves
   std::unique_ptr<BalancedOctree<D>> build(const BlockNode& block, std::uint64_t maxLeaves) const {
-    OctreeOptions o;
-    o.oversampling = options_.oversampling;
-    o.threads = options_.threads;
+    OctreeOptions o = treeOptionsOf(options_);
     o.maxLeaves = maxLeaves;
     o.blockLevel = block.level;
     o.blockCode = block.code;
@@ -177,19 +172,9 @@ class BlockStream {
   /// Call f(code) for each tile position sharing a face, edge or corner with the tile.
   template <class F>
   void forEachNeighbour(std::uint64_t code, const F& f) const {
-    const ICoord<D> c = mortonDecode<D>(code);
-    const long cells = long(1) << tileLevel_;
-    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
-      ICoord<D> n;
-      bool valid = true, self = true;
-      for (int k = 0, o = offset; k < D; ++k, o /= 3) {
-        const long v = long(c[k]) + (o % 3) - 1;
-        valid = valid && v >= 0 && v < cells;
-        self = self && (o % 3) == 1;
-        n[k] = std::uint32_t(v);
-      }
-      if (valid && !self) f(mortonEncode<D>(n));
-    }
+    forEachAdjacentCell<D>(tileLevel_, code, [&](int step, std::uint64_t n) {
+      if (step != kSelfStep<D>) f(n);
+    });
   }
 
   /// Queue the tile (a tile with leaves, not filtered yet) after the tiles it depends on.
@@ -319,12 +304,8 @@ template <int D>
 PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain, const SpacingField<D>& field,
                                                       double scale, const PointGenerationOptions& options,
                                                       const FixedSeeds<D>& fixed, const SeedSink<D>& sink) {
-  if (fixed.points.size() != fixed.spacing.size())
-    throw std::invalid_argument("fixed seeds: " + std::to_string(fixed.points.size()) + " points but " +
-                                std::to_string(fixed.spacing.size()) + " spacing values");
+  checkGeneration(domain, field, scale, options, fixed);
   PointGenerationStats stats;
-  const int cellsPerLeaf = int(std::lround(std::pow(options.oversampling, D)));
-  refuseAbovePointLimit(domain, field, scale, options.maxPoints);
 
   // 1. Count the leaves (the tile level depends on the count), blocks halved until they fit.
   auto t0 = std::chrono::steady_clock::now();
@@ -336,7 +317,7 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   stats.balanceSplits = count.balanceSplits;
   stats.unresolvedLeaves = count.unresolvedLeaves;
   stats.octreeDepth = count.depth;
-  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf) * count.leaves;
+  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf<D>(options.oversampling)) * count.leaves;
   stats.secondsOctree = secondsSince(t0);
   stats.fixedPoints = stats.points = fixed.points.size();
   t0 = std::chrono::steady_clock::now();

@@ -454,28 +454,17 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     // than its g <= gTop to the candidates' box.
     std::vector<SpacedPoint<3>>& halo = halos.local();
     halo.clear();
-    const ICoord<3> tc = mortonDecode<3>(tile.code);
     const AABB<3> reach = box.expanded(gTop);
-    for (int offset = 0; offset < 27; ++offset) {
-      ICoord<3> n = tc;
-      bool valid = true, self = true;
-      for (int i = 0, o = offset; i < 3; ++i, o /= 3) {
-        const long c = long(tc[i]) + (o % 3) - 1;
-        valid = valid && c >= 0 && c < (long(1) << tileLevel);
-        self = self && (o % 3) == 1;
-        n[i] = std::uint32_t(c);
-      }
-      if (!valid) continue;
-      const std::uint64_t code = mortonEncode<3>(n);
+    forEachAdjacentCell<3>(tileLevel, tile.code, [&](int step, std::uint64_t code) {
       for (auto it = std::lower_bound(lowerByTile.begin(), lowerByTile.end(), std::make_pair(code, 0u));
            it != lowerByTile.end() && it->first == code; ++it)
         if (reach.contains(lower.points[it->second])) halo.push_back({lower.points[it->second], lower.spacing[it->second]});
-      const long nt = self ? -1 : findTile(code);
-      if (nt < 0) continue;
+      const long nt = step == kSelfStep<3> ? -1 : findTile(code);
+      if (nt < 0) return;
       const Tile& other = tiles[std::size_t(nt)];
       for (std::size_t k = 0; k < other.points.size(); ++k)
         if (reach.contains(other.points[k])) halo.push_back({other.points[k], other.spacing[k]});
-    }
+    });
     for (const SpacedPoint<3>& s : halo) index.announce(AABB<3>{s.x, s.x}, s.g, s.g, 1);
     index.layOut();
     for (const SpacedPoint<3>& s : halo) index.insert(s.x, s.g);
@@ -489,10 +478,7 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     }
   };
   std::array<std::vector<std::size_t>, 8> byColour;
-  for (std::size_t t = 0; t < tiles.size(); ++t) {
-    const ICoord<3> c = mortonDecode<3>(tiles[t].code);
-    byColour[(c[0] & 1) | (c[1] & 1) << 1 | (c[2] & 1) << 2].push_back(t);
-  }
+  for (std::size_t t = 0; t < tiles.size(); ++t) byColour[parityClass<3>(tiles[t].code)].push_back(t);
   for (const auto& list : byColour)
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) { filterTile(tiles[list[i]]); },

@@ -23,6 +23,7 @@
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/point_limit.h"
 #include "wellspaced/generator/random.h"
 
 namespace wellspaced {
@@ -110,6 +111,37 @@ struct TileWork {
   double secondsSelect = 0;
 };
 
+/// L^D: the stratified cells (candidates) of an octree leaf.
+template <int D>
+int cellsPerLeaf(int oversampling) {
+  int cells = 1;
+  for (int k = 0; k < D; ++k) cells *= oversampling;
+  return cells;
+}
+
+/// What both generation modes check and refuse before any work.
+/// @throw std::invalid_argument unless every fixed seed has its spacing
+/// @throw LimitError when the spacing needs more points than options.maxPoints
+template <int D>
+void checkGeneration(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                     const PointGenerationOptions& options, const FixedSeeds<D>& fixed) {
+  if (fixed.points.size() != fixed.spacing.size())
+    throw std::invalid_argument("fixed seeds: " + std::to_string(fixed.points.size()) + " points but " +
+                                std::to_string(fixed.spacing.size()) + " spacing values");
+  refuseAbovePointLimit(domain, field, scale, options.maxPoints);
+}
+
+/// The octree options of a generation (the whole tree; a block build adds its block).
+inline OctreeOptions treeOptionsOf(const PointGenerationOptions& options) {
+  OctreeOptions o;
+  o.oversampling = options.oversampling;
+  o.threads = options.threads;
+  // Measured: under one leaf per point at L = 2 (about 28 candidates per point); 4 leaves per
+  // point is far above what any spacing produces, so this refuses only oversized requests.
+  o.maxLeaves = options.maxPoints * 4;
+  return o;
+}
+
 /// Add a tile's counts and thread seconds to the generation's.
 inline void addTileWork(PointGenerationStats& stats, const TileWork& w) {
   stats.candidates += w.candidates;
@@ -146,8 +178,7 @@ class TileFilter {
       : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
         rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel) {
-    cellsPerLeaf_ = 1;
-    for (int k = 0; k < D; ++k) cellsPerLeaf_ *= oversampling;
+    cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
     // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
     // hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis).
     cellOffsets_.resize(std::size_t(cellsPerLeaf_));
@@ -181,12 +212,7 @@ class TileFilter {
   }
 
   /// The parity class of the tile with this code: tiles of one colour are filtered independently.
-  static int colourOf(std::uint64_t code) {
-    const ICoord<D> c = mortonDecode<D>(code);
-    int colour = 0;
-    for (int k = 0; k < D; ++k) colour |= int(c[k] & 1) << k;
-    return colour;
-  }
+  static int colourOf(std::uint64_t code) { return parityClass<D>(code); }
 
   /// @brief Filter a tile: its seeds, in the order it accepted them, are left in scratch.accepted.
   /// @param tile one of tilesOf(tree.leaves())
@@ -309,32 +335,19 @@ class TileFilter {
   void gatherHalo(const Tile& tile, const AABB<D>& halo, const SeedsOf& seedsOf,
                   std::vector<SpacedPoint<D>>& out) const {
     out.clear();
-    const ICoord<D> tc = mortonDecode<D>(tile.code);
-    for (int offset = 0; offset < (D == 3 ? 27 : 9); ++offset) {
-      ICoord<D> n = tc;
-      bool valid = true, self = true;
-      for (int k = 0, o = offset; k < D; ++k, o /= 3) {
-        const long v = long(tc[k]) + (o % 3) - 1;
-        valid = valid && v >= 0 && v < (long(1) << tileLevel_);
-        self = self && (o % 3) == 1;
-        n[k] = std::uint32_t(v);
-      }
-      if (!valid) continue;
-      const std::uint64_t code = mortonEncode<D>(n);
+    forEachAdjacentCell<D>(tileLevel_, tile.code, [&](int step, std::uint64_t code) {
       for (auto it = std::lower_bound(fixedByTile_.begin(), fixedByTile_.end(), std::make_pair(code, 0u));
            it != fixedByTile_.end() && it->first == code; ++it)
         if (halo.contains(fixed_.points[it->second])) out.push_back({fixed_.points[it->second], fixed_.spacing[it->second]});
-      if (self) continue;
-      if (colourOf(code) > tile.colour) continue;
+      if (step == kSelfStep<D> || colourOf(code) > tile.colour) return;
       const TileSeeds<D>* neighbour = seedsOf(code);
-      if (!neighbour) continue;
+      if (!neighbour) return;
       // The neighbour's seeds lie in its box, so only the axes where it is offset can leave the
       // halo; appended without a branch (about one seed in five passes, unpredictably).
       std::array<double, D> lo, hi;
-      for (int k = 0; k < D; ++k) {
-        const int o = offset / (k == 0 ? 1 : k == 1 ? 3 : 9) % 3;
-        lo[k] = o == 0 ? halo.lo[k] : -std::numeric_limits<double>::infinity();
-        hi[k] = o == 2 ? halo.hi[k] : std::numeric_limits<double>::infinity();
+      for (int k = 0, s = step; k < D; ++k, s /= 3) {
+        lo[k] = s % 3 == 0 ? halo.lo[k] : -std::numeric_limits<double>::infinity();
+        hi[k] = s % 3 == 2 ? halo.hi[k] : std::numeric_limits<double>::infinity();
       }
       std::size_t kept = out.size();
       out.resize(kept + neighbour->size);
@@ -345,7 +358,7 @@ class TileFilter {
         kept += in;
       }
       out.resize(kept);
-    }
+    });
   }
 
   /// The tile holding x (also tiles without leaves; points outside the root go to its border).
@@ -398,7 +411,7 @@ TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, dou
                    int minLeafLevel, int oversampling) {
   const AABB<D> bounds = domain.bounds();
   const double rootSide = octreeRootSide(domain, field, scale, oversampling);
-  const double cellsPerLeaf = std::pow(double(oversampling), D);
+  const double cells = cellsPerLeaf<D>(oversampling);
   AABB<D> rootBox;
   for (int k = 0; k < D; ++k) {
     rootBox.lo[k] = bounds.lo[k];
@@ -409,7 +422,7 @@ TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, dou
   auto side = [&](int level) { return rootSide / double(std::uint64_t{1} << level); };
   while (plan.level < kMaxTreeLevel && side(plan.level + 1) >= plan.maxSpacing) ++plan.level;
   plan.level = std::min(plan.level, minLeafLevel);
-  const double targetTiles = std::max(64.0, double(leaves) * cellsPerLeaf / 4096.0);
+  const double targetTiles = std::max(64.0, double(leaves) * cells / 4096.0);
   plan.level = std::min(plan.level, int(std::floor(std::log2(targetTiles) / D)));
   return plan;
 }

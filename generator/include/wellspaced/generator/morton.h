@@ -71,6 +71,38 @@ ICoord<D> mortonDecode(std::uint64_t m) {
   return c;
 }
 
+/// The parity class of the cell with this code (bit k: the parity of coordinate k), one of 2^D:
+/// two cells of one class at one level share no face, edge or corner.
+template <int D>
+int parityClass(std::uint64_t code) {
+  const ICoord<D> c = mortonDecode<D>(code);
+  int cls = 0;
+  for (int k = 0; k < D; ++k) cls |= int(c[k] & 1) << k;
+  return cls;
+}
+
+/// Call f(step, neighbour) for the cell with this code at `level` and each cell of that level
+/// sharing a face, edge or corner with it: step = sum_k (s_k + 1) 3^k for the offsets s_k in
+/// {-1, 0, 1} (the cell itself: kSelfStep<D>), neighbour its code. Cells beyond the level's
+/// range are skipped.
+template <int D>
+constexpr int kSelfStep = D == 3 ? 13 : 4;
+template <int D, class F>
+void forEachAdjacentCell(int level, std::uint64_t code, const F& f) {
+  const ICoord<D> c = mortonDecode<D>(code);
+  const long cells = long(1) << level;
+  for (int step = 0; step < (D == 3 ? 27 : 9); ++step) {
+    ICoord<D> n;
+    bool valid = true;
+    for (int k = 0, s = step; k < D; ++k, s /= 3) {
+      const long v = long(c[k]) + s % 3 - 1;
+      valid = valid && v >= 0 && v < cells;
+      n[k] = std::uint32_t(v);
+    }
+    if (valid) f(step, mortonEncode<D>(n));
+  }
+}
+
 /// Key of the tree node at `level` with Morton code `morton` (of its coordinates at that level):
 /// a leading 1 bit above the code makes keys of different levels distinct.
 template <int D>
