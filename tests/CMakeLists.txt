@@ -5,6 +5,7 @@ function(wellspaced_test name library)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ${library} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE WELLSPACED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the shared fixtures
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

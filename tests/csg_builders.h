@@ -7,6 +7,8 @@
 
 namespace wellspaced::test {
 
+inline Vec<3> v3(double x, double y, double z) { return Vec<3>{{x, y, z}}; }
+
 template <int D>
 CsgNode<D> makeBox(const Vec<D>& lo, const Vec<D>& hi) {
   CsgNode<D> n;

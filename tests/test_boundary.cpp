@@ -239,7 +239,9 @@ TEST(Boundary, DelaunayBallsStayNearTheDomainAndTetsUnderTheReportedBound) {
     // A Delaunay ball's center is never farther outside than its radius: its vertices are seeds
     // in the domain. Checked, not assumed.
     EXPECT_LE(q.maxOutsideDepth, 1 + 1e-9);
-    if (conform) EXPECT_LE(q.centerInsideRadiusEdgeMax, seeds.report.radiusEdgeBound);
+    if (conform) {
+      EXPECT_LE(q.centerInsideRadiusEdgeMax, seeds.report.radiusEdgeBound);
+    }
     EXPECT_TRUE(std::isfinite(seeds.report.radiusEdgeBound));
   }
   EXPECT_LT(share[1], 0.5 * share[0]);

@@ -60,7 +60,7 @@ Vec<D> corner(const AABB<D>& b, int mask) {
   return c;
 }
 
-Vec<3> v3(double x, double y, double z) { return Vec<3>{{x, y, z}}; }
+using test::v3;
 Vec<2> v2(double x, double y) { return Vec<2>{{x, y}}; }
 
 /// A fake boundary: the plane dot(n, x) = offset, distance clamped at reach (1-Lipschitz).

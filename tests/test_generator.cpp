@@ -529,23 +529,21 @@ void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep
   }
 }
 
-TEST(Octree, EqualsTheReferenceOnRandomScenes3D) {
+/// 16 random scenes (seeds firstSeed + 1 ...), L = 3 for every fifth, steep spacing for two in
+/// three; some scene must need the balance.
+template <int D>
+void compareWithReferenceOnRandomScenes(std::uint64_t firstSeed, double cap) {
   std::size_t balanceNodes = 0;
   for (std::uint64_t s = 1; s <= 16; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
-    compareWithReference<3>(500 + s, 0.15, s % 5 == 0 ? 3 : 2, s % 3 != 0, balanceNodes);
+    compareWithReference<D>(firstSeed + s, cap, s % 5 == 0 ? 3 : 2, s % 3 != 0, balanceNodes);
   }
   EXPECT_GT(balanceNodes, 0u) << "no scene needed the balance";
 }
 
-TEST(Octree, EqualsTheReferenceOnRandomScenes2D) {
-  std::size_t balanceNodes = 0;
-  for (std::uint64_t s = 1; s <= 16; ++s) {
-    SCOPED_TRACE("scene seed " + std::to_string(s));
-    compareWithReference<2>(600 + s, 0.03, s % 5 == 0 ? 3 : 2, s % 3 != 0, balanceNodes);
-  }
-  EXPECT_GT(balanceNodes, 0u) << "no scene needed the balance";
-}
+TEST(Octree, EqualsTheReferenceOnRandomScenes3D) { compareWithReferenceOnRandomScenes<3>(500, 0.15); }
+
+TEST(Octree, EqualsTheReferenceOnRandomScenes2D) { compareWithReferenceOnRandomScenes<2>(600, 0.03); }
 
 TEST(Octree, ConstantSpacingIsOneUniformBlock) {
   // The root's bounds decide every level: one evaluation, no balance; a sphere's leaves match

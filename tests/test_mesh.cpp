@@ -6,15 +6,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <map>
 #include <random>
 #include <sstream>
 
+#include "temp_dir.h"
 #include "tet_oracle.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/mesh.h"
@@ -38,32 +39,18 @@ std::array<P3, 4> corners(const TetMesh& m, const std::array<int, 4>& t) {
   return {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], m.vertices[t[3]]};
 }
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// A fresh directory per test, removed afterwards.
-class Files : public ::testing::Test {
+class Files : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("wellspaced-mesh-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   /// Run a shell command in the directory; its exit status, output in `output`.
   int shell(const std::string& command, std::string& output) {
     const fs::path out = dir_ / "shell-output.txt";
     const int status = std::system(("cd " + dir_.string() + " && " + command + " > " + out.string() + " 2>&1").c_str());
-    output = readText(out);
+    output = test::readFile(out);
     fs::remove(out);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  fs::path dir_;
 };
 
 // ---------------------------------------------------------------------------------------------

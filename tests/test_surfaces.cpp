@@ -20,8 +20,8 @@ namespace {
 using test::makeBox;
 using test::makeOp;
 using test::makeSphere;
+using test::v3;
 
-Vec<3> v(double x, double y, double z) { return Vec<3>{{x, y, z}}; }
 
 /// Offset of x from the surface s of primitive p, relative to the primitive's size; for box faces
 /// also how far x lies outside the face's rectangle.
@@ -52,7 +52,7 @@ bool onBoundary(const CsgNode<3>& root, const CsgNode<3>& p, const SurfaceId& s,
 Vec<3> uniformOnSurface(const CsgNode<3>& p, const SurfaceId& s, std::mt19937_64& rng) {
   if (p.op == CsgOp::Sphere) {
     std::normal_distribution<double> n(0, 1);
-    Vec<3> d = v(n(rng), n(rng), n(rng));
+    Vec<3> d = v3(n(rng), n(rng), n(rng));
     return p.center + (p.radius / norm(d)) * d;
   }
   Vec<3> x = test::uniformIn(p.box, rng);
@@ -190,7 +190,7 @@ void print(const char* name, const Pipeline& run, const Figures& f) {
               (unsigned long long)run.surfaces.candidates, f.probes, f.worstCoverage, f.worstSample);
 }
 
-CsgNode<3> unitCube() { return makeBox<3>(v(0, 0, 0), v(1, 1, 1)); }
+CsgNode<3> unitCube() { return makeBox<3>(v3(0, 0, 0), v3(1, 1, 1)); }
 
 /// The count of seeds on primitive `primitive`, face `face` (any face: -2).
 std::size_t seedsOn(const SurfaceSeeds& s, int primitive, int face = -2) {
@@ -206,12 +206,12 @@ TEST(SurfaceSeeds, NamedScenesKeepEveryGuarantee) {
   };
   const std::vector<Scene> scenes = {
       {"box", unitCube()},
-      {"sphere", makeSphere<3>(v(0, 0, 0), 0.6)},
-      {"box | box", makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v(1, 0, 0), v(2, 1, 1))})},
-      {"box & sphere", makeOp<3>(CsgOp::Intersection, {unitCube(), makeSphere<3>(v(0.5, 0.5, 0.5), 0.65)})},
-      {"box - sphere", makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v(0.5, 0.5, 1), 0.3)})},
-      {"sphere - box", makeOp<3>(CsgOp::Difference, {makeSphere<3>(v(0, 0, 0), 0.6), makeBox<3>(v(0, 0, 0), v(1, 1, 1))})},
-      {"sphere | sphere", makeOp<3>(CsgOp::Union, {makeSphere<3>(v(0, 0, 0), 0.5), makeSphere<3>(v(0.6, 0, 0), 0.4)})},
+      {"sphere", makeSphere<3>(v3(0, 0, 0), 0.6)},
+      {"box | box", makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v3(1, 0, 0), v3(2, 1, 1))})},
+      {"box & sphere", makeOp<3>(CsgOp::Intersection, {unitCube(), makeSphere<3>(v3(0.5, 0.5, 0.5), 0.65)})},
+      {"box - sphere", makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v3(0.5, 0.5, 1), 0.3)})},
+      {"sphere - box", makeOp<3>(CsgOp::Difference, {makeSphere<3>(v3(0, 0, 0), 0.6), makeBox<3>(v3(0, 0, 0), v3(1, 1, 1))})},
+      {"sphere | sphere", makeOp<3>(CsgOp::Union, {makeSphere<3>(v3(0, 0, 0), 0.5), makeSphere<3>(v3(0.6, 0, 0), 0.4)})},
   };
   std::mt19937_64 rng(3);
   for (const Scene& scene : scenes) {
@@ -223,7 +223,7 @@ TEST(SurfaceSeeds, NamedScenesKeepEveryGuarantee) {
 
 TEST(SurfaceSeeds, SharedFaceInsideAUnionGetsNoSeeds) {
   const Pipeline run =
-      runPipeline(makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v(1, 0, 0), v(2, 1, 1))}), makeConstantField<3>(0.08));
+      runPipeline(makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v3(1, 0, 0), v3(2, 1, 1))}), makeConstantField<3>(0.08));
   EXPECT_GT(seedsOn(run.surfaces, 0), 100u);
   EXPECT_GT(seedsOn(run.surfaces, 1), 100u);
   EXPECT_EQ(seedsOn(run.surfaces, 0, 1), 0u);  // +x of the first box
@@ -234,8 +234,8 @@ TEST(SurfaceSeeds, SharedFaceInsideAUnionGetsNoSeeds) {
 TEST(SurfaceSeeds, PrimitiveInsideAnotherYieldsNothing) {
   // A box and a sphere wholly inside a larger box: their surfaces bound nothing.
   const Pipeline run = runPipeline(
-      makeOp<3>(CsgOp::Union, {makeBox<3>(v(0.2, 0.2, 0.2), v(0.6, 0.6, 0.6)), unitCube(),
-                               makeSphere<3>(v(0.5, 0.5, 0.5), 0.3)}),
+      makeOp<3>(CsgOp::Union, {makeBox<3>(v3(0.2, 0.2, 0.2), v3(0.6, 0.6, 0.6)), unitCube(),
+                               makeSphere<3>(v3(0.5, 0.5, 0.5), 0.3)}),
       makeConstantField<3>(0.1));
   EXPECT_EQ(seedsOn(run.surfaces, 0), 0u);
   EXPECT_EQ(seedsOn(run.surfaces, 2), 0u);
@@ -246,13 +246,13 @@ TEST(SurfaceSeeds, PrimitiveInsideAnotherYieldsNothing) {
 /// A random CSG of two to four boxes and spheres around the unit cube.
 CsgNode<3> randomScene(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0, 1);
-  const Vec<3> lo = v(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
-  const Vec<3> hi = v(0.7 + 0.3 * u(rng), 0.7 + 0.3 * u(rng), 0.7 + 0.3 * u(rng));
+  const Vec<3> lo = v3(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+  const Vec<3> hi = v3(0.7 + 0.3 * u(rng), 0.7 + 0.3 * u(rng), 0.7 + 0.3 * u(rng));
   const CsgNode<3> box = makeBox<3>(lo, hi);
   const Vec<3> c = test::uniformIn(AABB<3>{lo, hi}, rng);
   const CsgNode<3> sphere = makeSphere<3>(c, 0.2 + 0.3 * u(rng));
   // A second box sharing the first one's +x plane, so faces coincide (inside or on the boundary).
-  const CsgNode<3> slab = makeBox<3>(v(hi[0], lo[1] + 0.3 * u(rng), lo[2]), v(hi[0] + 0.3, hi[1], hi[2] - 0.3 * u(rng)));
+  const CsgNode<3> slab = makeBox<3>(v3(hi[0], lo[1] + 0.3 * u(rng), lo[2]), v3(hi[0] + 0.3, hi[1], hi[2] - 0.3 * u(rng)));
   const CsgNode<3> other = makeSphere<3>(hi, 0.15 + 0.2 * u(rng));
   switch (rng() % 8) {
     case 0: return makeOp<3>(CsgOp::Difference, {box, sphere});
@@ -273,7 +273,7 @@ FieldPtr<3> randomSpacing(std::mt19937_64& rng) {
   if (rng() % 3 == 0) return makeConstantField<3>(cap);
   std::vector<FieldPtr<3>> terms;
   terms.push_back(makeConstantField<3>(cap));
-  terms.push_back(makePointFeature<3>(test::uniformIn(AABB<3>{v(0, 0, 0), v(1, 1, 1)}, rng), cap * (0.25 + 0.25 * u(rng)),
+  terms.push_back(makePointFeature<3>(test::uniformIn(AABB<3>{v3(0, 0, 0), v3(1, 1, 1)}, rng), cap * (0.25 + 0.25 * u(rng)),
                                       0.2 + 0.8 * u(rng)));
   return makeMinField<3>(std::move(terms));
 }
@@ -322,7 +322,7 @@ TEST(SurfaceSeeds, CandidatesSampleAStripBetweenCreasesNarrowerThanG) {
   // refinement near other surfaces leaves no point farther than g / creaseRefinement from the
   // covering box without a candidate of the same face within g.
   const double h = 0.1, w = 0.35 * h;
-  const Pipeline run = runPipeline(makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v(0, 0, 1), v(1 - w, 1, 1.5))}),
+  const Pipeline run = runPipeline(makeOp<3>(CsgOp::Union, {unitCube(), makeBox<3>(v3(0, 0, 1), v3(1 - w, 1, 1.5))}),
                                    makeConstantField<3>(h));
   const double margin = h / SurfaceSamplingOptions{}.creaseRefinement;
   std::vector<Vec<3>> onTop;
@@ -340,7 +340,7 @@ TEST(SurfaceSeeds, CandidatesSampleTheSphereAtTheCubeMapCorners) {
   // Near the cube's corner directions the radial projection shrinks the cells least in one
   // direction (by 1 / sqrt(3)): the diameter bound must not assume more.
   const double h = 0.05;
-  const Pipeline run = runPipeline(makeSphere<3>(v(0, 0, 0), 1), makeConstantField<3>(h));
+  const Pipeline run = runPipeline(makeSphere<3>(v3(0, 0, 0), 1), makeConstantField<3>(h));
   std::mt19937_64 rng(8);
   const double worst = worstCandidateDistance(run, run.surfaces.candidatePoints, {0, -1}, 6000, rng, [](const Vec<3>& x) {
     // Near the eight directions (+-1, +-1, +-1) / sqrt(3), where the cube faces meet.
@@ -352,7 +352,7 @@ TEST(SurfaceSeeds, CandidatesSampleTheSphereAtTheCubeMapCorners) {
 }
 
 TEST(SurfaceSeeds, SameSeedSameSeedsForAnyThreadCountAndOtherSeedOthers) {
-  const CsgNode<3> root = makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v(1, 1, 1), 0.5)});
+  const CsgNode<3> root = makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v3(1, 1, 1), 0.5)});
   const Pipeline one = runPipeline(root, makeConstantField<3>(0.05), 5, 1);
   const Pipeline two = runPipeline(root, makeConstantField<3>(0.05), 5, 2);
   ASSERT_GT(one.surfaces.seeds.points.size(), 1000u);
@@ -368,7 +368,7 @@ TEST(SurfaceSeeds, SameSeedSameSeedsForAnyThreadCountAndOtherSeedOthers) {
 TEST(SurfaceSeeds, WithTheSharpFeaturesOnBoxMinusSphere) {
   // The unit box minus a ball at its (1, 1, 1) corner: three faces lose a quarter disc, the other
   // three are whole, and the ball's octant inside the box is a concave surface.
-  const CsgNode<3> root = makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v(1, 1, 1), 0.5)});
+  const CsgNode<3> root = makeOp<3>(CsgOp::Difference, {unitCube(), makeSphere<3>(v3(1, 1, 1), 0.5)});
   const double h = 0.06;
   const CsgDomain<3> domain(root);
   const auto field = makeConstantField<3>(h);

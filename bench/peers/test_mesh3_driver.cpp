@@ -3,7 +3,6 @@
 // counts the vertices it writes, and bad input exits with 1 and a message.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -11,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "temp_dir.h"
 #include "wellspaced/wellspaced.h"
 
 namespace {
@@ -22,22 +22,11 @@ struct Outcome {
   std::string out, err;
 };
 
-class MeshThreeDriver : public ::testing::Test {
+class MeshThreeDriver : public wellspaced::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("wellspaced-mesh3-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   fs::path write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;
-  }
-  static std::string readFile(const fs::path& path) {
-    std::ifstream in(path);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
   Outcome run(const std::string& arguments) {
     Outcome o;
@@ -46,8 +35,8 @@ class MeshThreeDriver : public ::testing::Test {
                                     (dir_ / "out").string() + " 2>" + (dir_ / "err").string())
                                        .c_str());
     o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = readFile(dir_ / "out");
-    o.err = readFile(dir_ / "err");
+    o.out = wellspaced::test::readFile(dir_ / "out");
+    o.err = wellspaced::test::readFile(dir_ / "err");
     return o;
   }
   /// The vertex count of the driver's JSON line.
@@ -55,8 +44,6 @@ class MeshThreeDriver : public ::testing::Test {
     const auto at = o.out.find("\"vertices\": ");
     return at == std::string::npos ? -1 : std::stol(o.out.substr(at + 12));
   }
-
-  fs::path dir_;
 };
 
 TEST_F(MeshThreeDriver, CubeVerticesAreInsideAndIncludeTheCorners) {
