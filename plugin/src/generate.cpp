@@ -191,6 +191,7 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
   po.progress = options.progress;
   BoundaryReport& boundary = report.boundary;
   boundary.ratio = scene.generator.boundaryRatio;
+  // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
   refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints);
   if constexpr (D == 3) {
     if (scene.generator.conform) {
