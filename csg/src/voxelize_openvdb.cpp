@@ -1,0 +1,1037 @@
+/// @file voxelize_openvdb.cpp
+/// @brief CSG domain -> OpenVDB narrow-band signed-distance grid, and the domain's local feature
+///        size estimate on the same lattice (see voxelize.h): the module libwellspaced_csg_openvdb,
+///        loaded by voxelize.cpp on first use. With fields' vdb_grid_openvdb.cpp the only
+///        translation unit of the project that includes OpenVDB headers.
+///
+/// Pipeline:
+///  1. Each primitive is rasterized as a level set with the requested band (spheres with
+///     tools::createLevelSetSphere; boxes with exact distances at the band's voxels, which is what
+///     tools::createLevelSetBox computes, several times faster).
+///  2. The level sets are combined following the CSG tree with tools::csgUnion /
+///     csgIntersection / csgDifference (in place). The result has the right sign everywhere but
+///     not distances near creases (min/max of distances is not a distance).
+///  3. Rebuild, the equivalent of tools::levelSetRebuild (mesh the zero crossing, then exact
+///     distances to that mesh with tools::meshToVolume), with two changes:
+///     - The mesh is made by dual contouring with the exact crossings and normals of the analytic
+///       CSG (a QEF per cell), which keeps sharp edges and corners. VolumeToMesh places each
+///       vertex at the average of its cell's crossings and cuts box corners by up to 2/sqrt(3)
+///       voxel (1.15), more than the one-voxel accuracy the band promises.
+///     - Distances are computed unsigned and the sign is taken from the CSG grid. The signed
+///       meshToVolume decides inside/outside by flooding from the outside and fills enclosed
+///       cavities in (a box minus a sphere inside it comes back as a solid box).
+///  The band then holds, on both sides, Euclidean distances to a surface within a small fraction
+///  of a voxel of the true boundary (planes and sharp features exact, curved parts O(h^2/R)).
+#include "voxelize_module.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/math/Proximity.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tree/LeafManager.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <unordered_map>
+#include <vector>
+
+#include "wellspaced/errors.h"
+
+namespace wellspaced {
+
+namespace {
+
+using openvdb::FloatGrid;
+using openvdb::FloatTree;
+
+void initializeOpenVdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+/// "%g" of a length: 0.001, 0.05, 1e-05.
+std::string formatLength(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// A large count with two significant digits: 1.2e9, 4e8 (plain integer below 10^4).
+std::string formatCount(double v) {
+  char buf[64];
+  if (!std::isfinite(v)) return "inf";
+  if (v < 1e4) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.1e", v);  // "1.2e+09"
+  std::string s(buf);
+  const auto e = s.find('e');
+  std::string mantissa = s.substr(0, e);
+  if (mantissa.size() >= 2 && mantissa.compare(mantissa.size() - 2, 2, ".0") == 0)
+    mantissa.resize(mantissa.size() - 2);
+  const int exponent = std::atoi(s.c_str() + e + 1);
+  return mantissa + "e" + std::to_string(exponent);
+}
+
+/// Saturating double -> uint64 conversion (rounded to nearest) for estimates.
+std::uint64_t toCount(double v) {
+  if (!(v > 0)) return 0;
+  if (v >= 9e18) return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(std::llround(v));
+}
+
+void validate(const VoxelizeOptions& o) {
+  if (!(o.voxelSize > 0))
+    throw std::invalid_argument("voxel size must be positive, got " + formatLength(o.voxelSize));
+  if (!std::isfinite(o.voxelSize))
+    throw std::invalid_argument("voxel size must be finite, got " + formatLength(o.voxelSize));
+  if (!(o.bandWidth > 0))
+    throw std::invalid_argument("band width must be positive, got " + formatLength(o.bandWidth));
+  if (!std::isfinite(o.bandWidth))
+    throw std::invalid_argument("band width must be finite, got " + formatLength(o.bandWidth));
+}
+
+/// The distance grid: a narrow-band level set (world = index * voxel size) whose background, and
+/// so every value outside the active band, is +-reach(). Read-only after construction.
+class VdbBoundaryDistance final : public BoundaryDistance<3> {
+ public:
+  VdbBoundaryDistance(FloatGrid::ConstPtr grid, double voxelSize)
+      : grid_(std::move(grid)),
+        tree_(&grid_->constTree()),
+        invVoxel_(1.0 / voxelSize),
+        reach_(static_cast<double>(tree_->background())) {}
+
+  double distance(const Vec<3>& x) const override {
+    const double d = std::abs(signedDistance(x));
+    return d < reach_ ? d : reach_;
+  }
+
+  double reach() const override { return reach_; }
+
+  /// Trilinear sample of the grid at world position x (negative inside); thread-safe.
+  double signedDistance(const Vec<3>& x) const {
+    const openvdb::Vec3d ijk(x[0] * invVoxel_, x[1] * invVoxel_, x[2] * invVoxel_);
+    // Far away (or NaN): Coord is int32, stay clear of overflow. Such points are outside.
+    constexpr double kFar = 1e9;
+    if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
+      return reach_;
+    // A non-registered accessor per call: no allocation, no locking, safe for concurrent reads.
+    openvdb::tree::ValueAccessor<const FloatTree, false> acc(*tree_);
+    return static_cast<double>(openvdb::tools::BoxSampler::sample(acc, ijk));
+  }
+
+ private:
+  FloatGrid::ConstPtr grid_;
+  const FloatTree* tree_;
+  double invVoxel_;
+  double reach_;
+};
+
+/// Sphere level set. createLevelSetSphere ignores spheres below 1.5 voxels of radius (Nyquist);
+/// those are rasterized directly so that the grid still sees them (as well as it can).
+FloatGrid::Ptr sphereLevelSet(const CsgNode<3>& n, float voxelSize, float halfWidth) {
+  const float r = static_cast<float>(n.radius);
+  const openvdb::Vec3f c(float(n.center[0]), float(n.center[1]), float(n.center[2]));
+  if (r / voxelSize >= 1.5f)
+    return openvdb::tools::createLevelSetSphere<FloatGrid>(r, c, voxelSize, halfWidth);
+
+  FloatGrid::Ptr grid = openvdb::createLevelSet<FloatGrid>(voxelSize, halfWidth);
+  const float band = voxelSize * halfWidth;
+  auto acc = grid->getAccessor();
+  openvdb::Coord lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = int(std::floor((c[i] - r - band) / voxelSize));
+    hi[i] = int(std::ceil((c[i] + r + band) / voxelSize));
+  }
+  openvdb::Coord ijk;
+  for (ijk[0] = lo[0]; ijk[0] <= hi[0]; ++ijk[0])
+    for (ijk[1] = lo[1]; ijk[1] <= hi[1]; ++ijk[1])
+      for (ijk[2] = lo[2]; ijk[2] <= hi[2]; ++ijk[2]) {
+        const Vec<3> p{{ijk[0] * double(voxelSize), ijk[1] * double(voxelSize),
+                        ijk[2] * double(voxelSize)}};
+        const float d = float(primitiveSignedDistance(n, p));
+        if (std::abs(d) < band) acc.setValue(ijk, d);
+      }
+  openvdb::tools::signedFloodFill(grid->tree());
+  return grid;
+}
+
+/// Box level set: exact signed distances at the voxels within the band, visited slab by slab
+/// (work proportional to the band's volume, not the box's), then signs into the tiles. Same
+/// result as tools::createLevelSetBox, without its mesh conversion (several times slower).
+FloatGrid::Ptr boxLevelSet(const CsgNode<3>& n, float voxelSize, float halfWidth) {
+  FloatGrid::Ptr grid = openvdb::createLevelSet<FloatGrid>(voxelSize, halfWidth);
+  const float band = grid->background();
+  const double h = voxelSize, w = band;
+  const AABB<3>& b = n.box;
+  int lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = int(std::floor((b.lo[k] - w) / h));
+    hi[k] = int(std::ceil((b.hi[k] + w) / h));
+  }
+  // k ranges of the band around the two z faces, merged when they overlap.
+  const int z0a = lo[2], z0b = int(std::ceil((b.lo[2] + w) / h));
+  const int z1a = std::max(z0b + 1, int(std::floor((b.hi[2] - w) / h))), z1b = hi[2];
+
+  tbb::enumerable_thread_specific<FloatTree> pool(grid->tree());
+  tbb::parallel_for(tbb::blocked_range<int>(lo[0], hi[0] + 1, 8), [&](const tbb::blocked_range<int>& r) {
+    FloatTree& tree = pool.local();
+    openvdb::tree::ValueAccessor<FloatTree, false> acc(tree);
+    openvdb::Coord ijk;
+    auto visit = [&](int k) {
+      ijk[2] = k;
+      const Vec<3> p{{ijk[0] * h, ijk[1] * h, k * h}};
+      const double d = primitiveSignedDistance(n, p);
+      if (std::abs(d) < w) acc.setValue(ijk, float(d));
+    };
+    for (ijk[0] = r.begin(); ijk[0] != r.end(); ++ijk[0]) {
+      const double x = ijk[0] * h;
+      for (ijk[1] = lo[1]; ijk[1] <= hi[1]; ++ijk[1]) {
+        const double y = ijk[1] * h;
+        const bool deep = x >= b.lo[0] + w && x <= b.hi[0] - w && y >= b.lo[1] + w && y <= b.hi[1] - w;
+        if (!deep) {
+          for (int k = lo[2]; k <= hi[2]; ++k) visit(k);
+        } else {
+          for (int k = z0a; k <= z0b; ++k) visit(k);
+          for (int k = z1a; k <= z1b; ++k) visit(k);
+        }
+      }
+    }
+  });
+  for (FloatTree& t : pool) grid->tree().merge(t, openvdb::MERGE_ACTIVE_STATES);
+  openvdb::tools::signedFloodFill(grid->tree());
+  return grid;
+}
+
+/// The closed domain is signedBound <= 0 while OpenVDB's inside is value < 0: exact zeros (voxel
+/// centers on a surface) are made inside. Otherwise two boxes that touch along a voxel plane would
+/// leave a spurious surface between them in their union.
+void closeZeros(FloatGrid& grid) {
+  const float inside = -std::numeric_limits<float>::min();
+  openvdb::tree::LeafManager<FloatTree> leaves(grid.tree());
+  leaves.foreach([inside](FloatTree::LeafNodeType& leaf, size_t) {
+    for (auto it = leaf.beginValueAll(); it; ++it)
+      if (*it == 0.0f) it.setValue(inside);
+  });
+}
+
+/// Level set of a CSG node (the band is exact for primitives, min/max-combined for operators).
+FloatGrid::Ptr nodeLevelSet(const CsgNode<3>& n, float voxelSize, float halfWidth) {
+  switch (n.op) {
+    case CsgOp::Sphere:
+      return sphereLevelSet(n, voxelSize, halfWidth);
+    case CsgOp::Box:
+      return boxLevelSet(n, voxelSize, halfWidth);
+    case CsgOp::Union:
+    case CsgOp::Intersection:
+    case CsgOp::Difference: {
+      if (n.children.empty()) throw std::invalid_argument("CSG operator without operands");
+      FloatGrid::Ptr acc = nodeLevelSet(n.children.front(), voxelSize, halfWidth);
+      for (size_t i = 1; i < n.children.size(); ++i) {
+        FloatGrid::Ptr b = nodeLevelSet(n.children[i], voxelSize, halfWidth);
+        // In-place operations: the result goes to *acc, *b is consumed (left empty).
+        if (n.op == CsgOp::Union)
+          openvdb::tools::csgUnion(*acc, *b);
+        else if (n.op == CsgOp::Intersection)
+          openvdb::tools::csgIntersection(*acc, *b);
+        else
+          openvdb::tools::csgDifference(*acc, *b);
+      }
+      return acc;
+    }
+  }
+  throw std::invalid_argument("unknown CSG node");
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Rebuild: dual contouring of the CSG grid's sign changes with the analytic CSG's crossings and
+// normals, then unsigned distances to that mesh, signed by the CSG grid.
+
+/// Value and gradient of a CSG expression: the min/max of exact primitive distances that
+/// CsgDomain::signedBound computes, with the gradient of the primitive that is active at x.
+struct ValueGrad {
+  double value = 0;
+  Vec<3> grad;
+};
+
+ValueGrad primitiveValueGrad(const CsgNode<3>& p, const Vec<3>& x) {
+  ValueGrad r;
+  if (p.op == CsgOp::Sphere) {
+    const Vec<3> d = x - p.center;
+    const double len = norm(d);
+    r.value = len - p.radius;
+    r.grad = len > 0 ? (1.0 / len) * d : Vec<3>{};
+    return r;
+  }
+  // Box, as in csg_tree.cpp: outside the Euclidean distance, inside minus the nearest face's.
+  double outside = 0, inside = -std::numeric_limits<double>::infinity();
+  int axis = 0;
+  double side = 1;
+  Vec<3> excess;
+  for (int i = 0; i < 3; ++i) {
+    const double below = p.box.lo[i] - x[i], above = x[i] - p.box.hi[i];
+    const double d = std::max(below, above);
+    if (d > 0) {
+      outside += d * d;
+      excess[i] = above >= below ? d : -d;
+    }
+    if (d > inside) {
+      inside = d;
+      axis = i;
+      side = above >= below ? 1 : -1;
+    }
+  }
+  if (outside > 0) {
+    const double len = std::sqrt(outside);
+    r.value = len;
+    r.grad = (1.0 / len) * excess;
+  } else {
+    r.value = std::min(inside, 0.0);
+    r.grad[axis] = side;
+  }
+  return r;
+}
+
+ValueGrad nodeValueGrad(const CsgNode<3>& n, const Vec<3>& x) {
+  switch (n.op) {
+    case CsgOp::Box:
+    case CsgOp::Sphere:
+      return primitiveValueGrad(n, x);
+    case CsgOp::Union:
+    case CsgOp::Intersection: {
+      ValueGrad best = nodeValueGrad(n.children.front(), x);
+      for (size_t i = 1; i < n.children.size(); ++i) {
+        const ValueGrad c = nodeValueGrad(n.children[i], x);
+        if (n.op == CsgOp::Union ? c.value < best.value : c.value > best.value) best = c;
+      }
+      return best;
+    }
+    case CsgOp::Difference: {
+      ValueGrad best = nodeValueGrad(n.children.front(), x);
+      for (size_t i = 1; i < n.children.size(); ++i) {
+        ValueGrad c = nodeValueGrad(n.children[i], x);
+        if (-c.value > best.value) best = {-c.value, -1.0 * c.grad};
+      }
+      return best;
+    }
+  }
+  return {};
+}
+
+/// Where the closed domain (signedBound <= 0) is left along the segment a -> b, as a fraction of
+/// the segment; fa, fb = signedBound at a, b, on opposite sides. Illinois regula falsi.
+double crossingFraction(const CsgDomain<3>& dom, const Vec<3>& a, const Vec<3>& b, double fa,
+                        double fb) {
+  const bool insideA = fa <= 0;
+  double ta = 0, tb = 1;
+  int lastMoved = 0;
+  for (int it = 0; it < 60 && tb - ta > 1e-10; ++it) {
+    double t = fa != fb ? (ta * fb - tb * fa) / (fb - fa) : 0.5 * (ta + tb);
+    if (!(t > ta && t < tb)) t = 0.5 * (ta + tb);
+    const double f = dom.signedBound(a + t * (b - a));
+    if ((f <= 0) == insideA) {
+      ta = t;
+      fa = f;
+      if (lastMoved == -1) fb *= 0.5;
+      lastMoved = -1;
+    } else {
+      tb = t;
+      fb = f;
+      if (lastMoved == 1) fa *= 0.5;
+      lastMoved = 1;
+    }
+  }
+  return 0.5 * (ta + tb);
+}
+
+/// A grid edge from voxel v to v + e_axis across which the CSG grid's sign changes, with the
+/// exact crossing point (index space) and the CSG's unit normal there.
+struct Crossing {
+  openvdb::Coord v;
+  int axis;
+  openvdb::Vec3d p;
+  openvdb::Vec3d n;
+};
+
+struct CoordHash {
+  size_t operator()(const openvdb::Coord& c) const {
+    std::uint64_t h = std::uint64_t(std::uint32_t(c[0])) * 0x9E3779B97F4A7C15ull;
+    h ^= std::uint64_t(std::uint32_t(c[1])) * 0xC2B2AE3D27D4EB4Full + (h >> 29);
+    h ^= std::uint64_t(std::uint32_t(c[2])) * 0x165667B19E3779F9ull + (h >> 32);
+    return size_t(h);
+  }
+};
+
+/// Quadratic error function of one cell (coordinates relative to the cell's min corner).
+struct CellQef {
+  openvdb::Coord c;
+  double ata[3][3] = {};
+  double atb[3] = {};
+  double mass[3] = {};
+  int count = 0;
+};
+
+/// Eigen-decomposition of a symmetric 3x3 matrix (cyclic Jacobi): a = v diag(d) v^T.
+void symmetricEigen(double a[3][3], double v[3][3], double d[3]) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v[i][j] = i == j;
+  for (int sweep = 0; sweep < 32; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+    if (off <= 1e-30 * diag || off == 0) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (a[p][q] == 0) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        const double t = (theta >= 0 ? 1 : -1) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 3; ++k) {
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  for (int i = 0; i < 3; ++i) d[i] = a[i][i];
+}
+
+/// The cell's vertex: the QEF minimizer closest to the crossings' mass point, with directions of
+/// small curvature (eigenvalues below 5% of the largest) left at the mass point, as in dual
+/// contouring. Sharp edges and corners come out exactly; smooth parts near the mass point.
+openvdb::Vec3d solveCell(const CellQef& q) {
+  const double inv = 1.0 / q.count;
+  const double m[3] = {q.mass[0] * inv, q.mass[1] * inv, q.mass[2] * inv};
+  double a[3][3], v[3][3], d[3], r[3];
+  for (int i = 0; i < 3; ++i) {
+    r[i] = q.atb[i];
+    for (int j = 0; j < 3; ++j) {
+      a[i][j] = q.ata[i][j];
+      r[i] -= q.ata[i][j] * m[j];
+    }
+  }
+  symmetricEigen(a, v, d);
+  const double dmax = std::max({d[0], d[1], d[2]});
+  double x[3] = {m[0], m[1], m[2]};
+  if (dmax > 0) {
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] < 0.05 * dmax) continue;
+      const double proj = (v[0][k] * r[0] + v[1][k] * r[1] + v[2][k] * r[2]) / d[k];
+      for (int i = 0; i < 3; ++i) x[i] += proj * v[i][k];
+    }
+  }
+  // A vertex far from its cell means an ill-conditioned QEF: keep the mass point then.
+  for (int i = 0; i < 3; ++i)
+    if (!(x[i] >= -0.5 && x[i] <= 1.5)) return openvdb::Vec3d(m[0], m[1], m[2]) + q.c.asVec3d();
+  return openvdb::Vec3d(x[0], x[1], x[2]) + q.c.asVec3d();
+}
+
+/// The boundary as dual contouring meshes it: index-space points and quads (vertex order around
+/// each quad).
+struct BoundaryMesh {
+  std::vector<openvdb::Vec3d> points;
+  std::vector<openvdb::Vec4I> quads;
+};
+
+/// Dual contouring of the sign changes of `sdf` (the CSG level set of `domain`, voxel size h) with
+/// the analytic CSG's crossings and normals. See the file comment.
+BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, double h) {
+  const FloatTree& signTree = sdf.constTree();
+
+  // 1. Sign-changing edges, with exact crossings and normals (in parallel over leaves).
+  tbb::enumerable_thread_specific<std::vector<Crossing>> found;
+  openvdb::tree::LeafManager<const FloatTree> sdfLeaves(signTree);
+  tbb::parallel_for(sdfLeaves.leafRange(), [&](const auto& range) {
+    std::vector<Crossing>& out = found.local();
+    openvdb::tree::ValueAccessor<const FloatTree, false> acc(signTree);
+    auto addEdge = [&](const openvdb::Coord& v, int axis, float g0, float g1) {
+      openvdb::Coord u = v;
+      u[axis] += 1;
+      const Vec<3> a{{v[0] * h, v[1] * h, v[2] * h}}, b{{u[0] * h, u[1] * h, u[2] * h}};
+      const double fa = domain.signedBound(a), fb = domain.signedBound(b);
+      // The grid's sign is the analytic one up to float rounding right at the surface.
+      const double t = (fa <= 0) != (fb <= 0) ? crossingFraction(domain, a, b, fa, fb)
+                                               : double(g0) / (double(g0) - double(g1));
+      Crossing c;
+      c.v = v;
+      c.axis = axis;
+      c.p = v.asVec3d();
+      c.p[axis] += t;
+      const ValueGrad vg = nodeValueGrad(domain.root(), a + t * (b - a));
+      const double len = norm(vg.grad);
+      c.n = len > 0 ? openvdb::Vec3d(vg.grad[0], vg.grad[1], vg.grad[2]) / len
+                    : openvdb::Vec3d(0, 0, 0);
+      out.push_back(c);
+    };
+    for (auto leaf = range.begin(); leaf; ++leaf) {
+      for (auto it = leaf->cbeginValueOn(); it; ++it) {
+        const openvdb::Coord v = it.getCoord();
+        const float g = *it;
+        for (int axis = 0; axis < 3; ++axis) {
+          openvdb::Coord u = v;
+          u[axis] += 1;
+          const float gu = acc.getValue(u);
+          if ((g < 0) != (gu < 0)) addEdge(v, axis, g, gu);
+          // Edges to an inactive voxel behind: counted here, not from there.
+          u[axis] -= 2;
+          if (!acc.isValueOn(u)) {
+            const float gb = acc.getValue(u);
+            if ((g < 0) != (gb < 0)) addEdge(u, axis, gb, g);
+          }
+        }
+      }
+    }
+  });
+  std::vector<Crossing> crossings;
+  for (auto& part : found) crossings.insert(crossings.end(), part.begin(), part.end());
+  found.clear();
+  // Deterministic mesh whatever the threads did.
+  std::sort(crossings.begin(), crossings.end(), [](const Crossing& x, const Crossing& y) {
+    return x.v < y.v || (x.v == y.v && x.axis < y.axis);
+  });
+
+  // 2. The four cells around each edge accumulate its plane; one vertex per cell.
+  std::unordered_map<openvdb::Coord, int, CoordHash> cellIndex;
+  cellIndex.reserve(crossings.size());
+  std::vector<CellQef> cells;
+  std::vector<openvdb::Vec4I> quads(crossings.size());
+  for (size_t e = 0; e < crossings.size(); ++e) {
+    const Crossing& x = crossings[e];
+    const int b = (x.axis + 1) % 3, c = (x.axis + 2) % 3;
+    openvdb::Coord around[4] = {x.v, x.v, x.v, x.v};
+    around[1][b] -= 1;
+    around[2][b] -= 1;
+    around[2][c] -= 1;
+    around[3][c] -= 1;
+    for (int k = 0; k < 4; ++k) {
+      const auto ins = cellIndex.emplace(around[k], int(cells.size()));
+      if (ins.second) {
+        cells.emplace_back();
+        cells.back().c = around[k];
+      }
+      CellQef& q = cells[size_t(ins.first->second)];
+      const openvdb::Vec3d p = x.p - around[k].asVec3d();
+      const double np = x.n.dot(p);
+      for (int i = 0; i < 3; ++i) {
+        q.mass[i] += p[i];
+        q.atb[i] += x.n[i] * np;
+        for (int j = 0; j < 3; ++j) q.ata[i][j] += x.n[i] * x.n[j];
+      }
+      ++q.count;
+      quads[e][k] = openvdb::Index32(ins.first->second);
+    }
+  }
+  cellIndex = {};
+  crossings = {};
+  std::vector<openvdb::Vec3d> points(cells.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cells.size()), [&](const auto& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) points[i] = solveCell(cells[i]);
+  });
+  return {std::move(points), std::move(quads)};
+}
+
+/// Euclidean narrow band of half-width `halfWidth` voxels around the boundary of `domain`, whose
+/// CSG level set (right signs, distances only near the surface) is `sdf`. See the file comment.
+FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
+                           const openvdb::math::Transform& xform, float halfWidth) {
+  namespace vt = openvdb::tools;
+  const FloatTree& signTree = sdf.constTree();
+  const BoundaryMesh boundary = contourBoundary(domain, sdf, xform.voxelSize()[0]);
+
+  // 3. Exact unsigned distances to the mesh (index-space points), signs from the CSG grid.
+  vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> mesh(boundary.points, boundary.quads);
+  FloatGrid::Ptr grid = vt::meshToVolume<FloatGrid>(mesh, xform, halfWidth, halfWidth,
+                                                    vt::UNSIGNED_DISTANCE_FIELD);
+  openvdb::tree::LeafManager<FloatTree> leaves(grid->tree());
+  leaves.foreach([&signTree](FloatTree::LeafNodeType& leaf, size_t) {
+    openvdb::tree::ValueAccessor<const FloatTree, false> acc(signTree);
+    for (auto it = leaf.beginValueAll(); it; ++it) {
+      const float v = std::abs(*it);
+      it.setValue(acc.getValue(it.getCoord()) < 0 ? -v : v);
+    }
+  });
+  vt::signedFloodFill(grid->tree());
+  return grid;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The local feature size: closest boundary points in a band inside the domain, the medial points
+// where they jump, and the distance to those by vector propagation (see voxelize.h).
+
+constexpr int kLatticeMargin = 3;           ///< lattice voxels around the domain's box
+constexpr float kSignBandVoxels = 3;        ///< the sign grid needs its band only at the surface
+constexpr float kExteriorBandVoxels = 2;    ///< no estimate outside: the least band meshToVolume keeps
+constexpr double kMedialCos = 0.5;          ///< directions to the closest points > 60 degrees apart
+constexpr double kMedialSeparation = 1.5;   ///< closest points > 1.5 voxels apart
+constexpr int kPropagationRounds = 2;       ///< rounds of a forward and a backward sweep
+constexpr double kVoxelsPerFloor = 2.5;     ///< defaultFeatureSizeVoxelSize: as for `boundary`
+constexpr double kVoxelsAcrossThinnest = 10;     ///< the default resolution's aim
+constexpr double kLeastVoxelsAcrossThinnest = 4; ///< ... and its limit whatever the floor
+constexpr double kFirstPassDivisions = 100; ///< of the domain's largest extent
+constexpr double kFirstPassPoints = 2.5e5;  ///< lattice points in the domain's box
+
+constexpr int kSide = FeatureSizeLattice::kBlockSide;
+constexpr int kPoints = FeatureSizeLattice::kBlockPoints;
+
+/// What the estimate knows at a lattice point of a stored block.
+enum class PointKind : std::uint8_t {
+  Outside,  ///< outside the domain: no estimate
+  Band,     ///< inside, within the band: closest point known
+  Deep      ///< inside, beyond the band: lfs >= d >= reach
+};
+
+/// Per stored block: kinds, closest boundary points (as offsets from the point, index units)
+/// and the nearest medial point found so far (index, squared distance in index units).
+struct BlockWork {
+  std::array<PointKind, kPoints> kind;
+  std::array<openvdb::Vec3f, kPoints> closest;
+  std::array<std::int32_t, kPoints> medial;
+  std::array<float, kPoints> medialSq;
+};
+
+openvdb::Coord pointCoord(const std::array<int, 3>& origin, int offset) {
+  return openvdb::Coord(origin[0] + offset % kSide, origin[1] + (offset / kSide) % kSide,
+                        origin[2] + offset / (kSide * kSide));
+}
+
+std::array<int, 3> toArray(const openvdb::Coord& c) { return {c[0], c[1], c[2]}; }
+
+/// Squared distance (index units) from v to quad `poly` of the mesh, and the closest point. The
+/// quad is split as meshToVolume splits it.
+double quadSquaredDistance(const BoundaryMesh& mesh, std::size_t poly, const openvdb::Vec3d& v,
+                           openvdb::Vec3d& closest) {
+  const openvdb::Vec4I& q = mesh.quads[poly];
+  const openvdb::Vec3d& a = mesh.points[q[0]];
+  const openvdb::Vec3d& b = mesh.points[q[1]];
+  const openvdb::Vec3d& c = mesh.points[q[2]];
+  const openvdb::Vec3d& d = mesh.points[q[3]];
+  openvdb::Vec3d uvw;
+  const openvdb::Vec3d p1 = openvdb::math::closestPointOnTriangleToPoint(a, c, b, v, uvw);
+  const openvdb::Vec3d p2 = openvdb::math::closestPointOnTriangleToPoint(a, d, c, v, uvw);
+  const double d1 = (v - p1).lengthSqr(), d2 = (v - p2).lengthSqr();
+  closest = d2 < d1 ? p2 : p1;
+  return std::min(d1, d2);
+}
+
+void validate(const FeatureSizeOptions& o) {
+  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
+    throw std::invalid_argument("voxel size must be positive and finite, got " + formatLength(o.voxelSize));
+  if (!(o.reach > 0) || !std::isfinite(o.reach))
+    throw std::invalid_argument("reach must be positive and finite, got " + formatLength(o.reach));
+}
+
+/// The 13 lattice offsets that precede a point in raster order (z, then y, then x ascending).
+std::vector<std::array<int, 3>> precedingOffsets() {
+  std::vector<std::array<int, 3>> r;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dz < 0 || (dz == 0 && (dy < 0 || (dy == 0 && dx < 0)))) r.push_back({dx, dy, dz});
+  return r;
+}
+
+/// Vector propagation of the nearest medial point over the stored points (Danielsson's method
+/// with the 26-neighbourhood): sweeps in raster order and back, each point taking a neighbour's
+/// medial point when that one is nearer. Sequential, hence deterministic.
+void propagateNearestMedial(const FeatureSizeLattice& lattice, std::vector<BlockWork>& work,
+                            const std::vector<openvdb::Vec3d>& medial) {
+  const std::vector<std::array<int, 3>> before = precedingOffsets();
+  for (int round = 0; round < 2 * kPropagationRounds; ++round) {
+    const bool forward = round % 2 == 0;
+    const int sign = forward ? 1 : -1;
+    lattice.sweep(forward, [&](std::int32_t b, int offset, const std::array<int, 3>& q,
+                               const FeatureSizeLattice::Neighbours& around) {
+      BlockWork& w = work[std::size_t(b)];
+      std::int32_t& mine = w.medial[std::size_t(offset)];
+      float& mineSq = w.medialSq[std::size_t(offset)];
+      const openvdb::Vec3d qv(q[0], q[1], q[2]);
+      const bool inner = around.inner();
+      for (const auto& d : before) {
+        int no = offset + sign * ((d[2] * kSide + d[1]) * kSide + d[0]);
+        const std::int32_t nb = inner ? b : around(sign * d[0], sign * d[1], sign * d[2], no);
+        if (nb < 0) continue;
+        const std::int32_t m = work[std::size_t(nb)].medial[std::size_t(no)];
+        if (m < 0 || m == mine) continue;
+        const float d2 = float((qv - medial[std::size_t(m)]).lengthSqr());
+        if (d2 < mineSq || (d2 == mineSq && m < mine)) {
+          mineSq = d2;
+          mine = m;
+        }
+      }
+    });
+  }
+}
+
+}  // namespace
+
+// The implementations behind voxelize.h's functions (their names there are voxelize.cpp's).
+namespace openvdb_module {
+
+std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain,
+                                                         const VoxelizeOptions& options,
+                                                         VoxelizeStats* stats) {
+  validate(options);
+  const std::uint64_t estimate = estimateBandVoxels(domain, options.voxelSize, options.bandWidth);
+  if (estimate > options.maxVoxels) {
+    throw LimitError("the distance grid would need about " + formatCount(double(estimate)) +
+                     " voxels (voxel size " + formatLength(options.voxelSize) + ", band " +
+                     formatLength(options.bandWidth) + "), more than the limit " +
+                     formatCount(double(options.maxVoxels)) + "; raise grid.voxel_size");
+  }
+  initializeOpenVdb();
+
+  // Every grid uses the same float voxel size (createLevelSetSphere takes a float), hence the
+  // same transform; index (i,j,k) is the world point (i,j,k) * voxelSize.
+  const float voxelSize = static_cast<float>(options.voxelSize);
+  // Tolerance: 0.1 / 0.02 must give 5, not 6, despite rounding.
+  const double bandRatio = options.bandWidth / options.voxelSize * (1 - 1e-9);
+  if (!(bandRatio < 1e6))
+    throw std::invalid_argument("band width " + formatLength(options.bandWidth) +
+                                " is too many voxels of size " + formatLength(options.voxelSize));
+  const int bandVoxels = static_cast<int>(std::ceil(bandRatio)) + 1;
+  const float halfWidth = static_cast<float>(bandVoxels);
+  const openvdb::math::Transform::Ptr xform =
+      openvdb::math::Transform::createLinearTransform(double(voxelSize));
+
+  FloatGrid::Ptr combined = nodeLevelSet(domain.root(), voxelSize, halfWidth);
+  closeZeros(*combined);
+
+  FloatGrid::Ptr grid;
+  if (combined->activeVoxelCount() == 0) {
+    // Nothing resolved by the grid (empty domain): everything reads as reach, outside.
+    grid = openvdb::createLevelSet<FloatGrid>(voxelSize, halfWidth);
+  } else {
+    grid = rebuildBand(domain, *combined, *xform, halfWidth);
+  }
+  combined.reset();
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  grid->setTransform(xform->copy());
+  grid->setName("boundary_distance");
+
+  if (stats) {
+    stats->voxelSize = double(voxelSize);
+    stats->bandWidth = double(grid->background());
+    stats->bandVoxels = bandVoxels;
+    stats->estimatedVoxels = estimate;
+    stats->activeVoxels = grid->activeVoxelCount();
+    stats->memoryBytes = grid->memUsage();
+  }
+  return std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize));
+}
+
+std::shared_ptr<const FeatureSizeLattice> estimateFeatureSize(const CsgDomain<3>& domain,
+                                                              const FeatureSizeOptions& options,
+                                                              FeatureSizeStats* stats) {
+  validate(options);
+  const AABB<3>& box = domain.bounds();
+  // Every grid uses the float voxel size of voxelizeDomain: index i is the world point i * h.
+  const float voxel = static_cast<float>(options.voxelSize);
+  const double h = double(voxel), reach = options.reach;
+  auto noPointInside = [&] {
+    return std::invalid_argument("no point of the feature-size lattice (voxel size " + formatLength(h) +
+                                 ") lies inside the domain; lower grid.voxel_size");
+  };
+  if (box.empty()) throw noPointInside();
+  for (int k = 0; k < 3; ++k)
+    if (!(std::max(std::abs(box.lo[k]), std::abs(box.hi[k])) / h < 1e9))
+      throw std::invalid_argument("the domain's box is too many voxels of size " + formatLength(h) + " from the origin");
+
+  auto lattice = std::make_shared<FeatureSizeLattice>();
+  lattice->voxelSize = h;
+  lattice->reach = reach;
+  double boxPoints = 1;
+  for (int k = 0; k < 3; ++k) {
+    const int lo = int(std::floor(box.lo[k] / h)) - kLatticeMargin;
+    const int hi = int(std::ceil(box.hi[k] / h)) + kLatticeMargin;
+    auto floorDiv = [](int a) { return a >= 0 ? a / kSide : -((-a + kSide - 1) / kSide); };
+    lattice->firstBlock[k] = floorDiv(lo);
+    lattice->blockCounts[k] = floorDiv(hi) - lattice->firstBlock[k] + 1;
+    boxPoints *= double(lattice->blockCounts[k]) * kSide;
+  }
+  // A stored block is within reach of the boundary by the CSG distance at its center.
+  const double blockHalfDiagonal = 0.5 * std::sqrt(3.0) * (kSide - 1) * h;
+  const std::uint64_t estimate = std::min(
+      toCount(boxPoints), estimateBandVoxels(domain, h, reach + 2 * blockHalfDiagonal));
+  if (estimate > options.maxVoxels) {
+    throw LimitError("the feature-size grid would need about " + formatCount(double(estimate)) +
+                     " voxels (voxel size " + formatLength(h) + ", reach " + formatLength(reach) +
+                     "), more than the limit " + formatCount(double(options.maxVoxels)) +
+                     "; raise grid.voxel_size");
+  }
+  const std::array<int, 3>& counts = lattice->blockCounts;
+  lattice->blockIndex.assign(std::size_t(counts[0]) * std::size_t(counts[1]) * std::size_t(counts[2]), -1);
+  std::vector<std::array<int, 3>> origins;  // of the stored blocks (lattice coordinates)
+  std::size_t n = 0;
+  for (int bz = 0; bz < counts[2]; ++bz)
+    for (int by = 0; by < counts[1]; ++by)
+      for (int bx = 0; bx < counts[0]; ++bx, ++n) {
+        const std::array<int, 3> origin{(lattice->firstBlock[0] + bx) * kSide, (lattice->firstBlock[1] + by) * kSide,
+                                        (lattice->firstBlock[2] + bz) * kSide};
+        const Vec<3> center{{(origin[0] + 0.5 * (kSide - 1)) * h, (origin[1] + 0.5 * (kSide - 1)) * h,
+                             (origin[2] + 0.5 * (kSide - 1)) * h}};
+        if (std::abs(domain.signedBound(center)) - blockHalfDiagonal >= reach) continue;
+        lattice->blockIndex[n] = std::int32_t(origins.size());
+        origins.push_back(origin);
+      }
+
+  initializeOpenVdb();
+  const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
+  FloatGrid::Ptr sign = nodeLevelSet(domain.root(), voxel, kSignBandVoxels);
+  closeZeros(*sign);
+  if (sign->activeVoxelCount() == 0) throw noPointInside();
+  const BoundaryMesh mesh = contourBoundary(domain, *sign, h);
+
+  // Distances inside to the band's depth, with each voxel's closest polygon. Signed, so that the
+  // band can be deep inside and thin outside; its sign (cavities filled in) is not used.
+  namespace vt = openvdb::tools;
+  vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> adapter(mesh.points, mesh.quads);
+  openvdb::Int32Grid::Ptr polygons = openvdb::Int32Grid::create(std::int32_t(openvdb::util::INVALID_IDX));
+  FloatGrid::Ptr dist = vt::meshToVolume<FloatGrid>(adapter, *xform, kExteriorBandVoxels, float(reach / h) + 2,
+                                                    vt::DISABLE_RENORMALIZATION, polygons.get());
+
+  // Kinds and closest points. The closest polygon is re-decided among those meshToVolume recorded
+  // at the point and its 6 neighbours (a point on a medial sheet has some on either side), ties
+  // to the lowest index: a point equidistant from two polygons gets the same closest point
+  // whichever of them meshToVolume kept (its choice among ties is not specified).
+  std::vector<BlockWork> work(origins.size());
+  std::vector<std::pair<openvdb::Vec3d, double>> quadSpheres(mesh.quads.size());  // to skip far quads
+  for (std::size_t q = 0; q < mesh.quads.size(); ++q) {
+    openvdb::Vec3d center(0, 0, 0);
+    for (int k = 0; k < 4; ++k) center += 0.25 * mesh.points[mesh.quads[q][k]];
+    double radius = 0;
+    for (int k = 0; k < 4; ++k) radius = std::max(radius, (mesh.points[mesh.quads[q][k]] - center).length());
+    quadSpheres[q] = {center, radius};
+  }
+  const FloatTree& signTree = sign->constTree();
+  const FloatTree& distTree = dist->constTree();
+  const openvdb::Int32Tree& polygonTree = polygons->constTree();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    openvdb::tree::ValueAccessor<const FloatTree, false> signAcc(signTree), distAcc(distTree);
+    openvdb::tree::ValueAccessor<const openvdb::Int32Tree, false> polyAcc(polygonTree);
+    std::vector<std::int32_t> candidates;
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      BlockWork& w = work[b];
+      w.medial.fill(-1);
+      w.medialSq.fill(std::numeric_limits<float>::infinity());
+      for (int o = 0; o < kPoints; ++o) {
+        const openvdb::Coord c = pointCoord(origins[b], o);
+        if (!(signAcc.getValue(c) < 0)) {
+          w.kind[std::size_t(o)] = PointKind::Outside;
+          continue;
+        }
+        if (!distAcc.isValueOn(c)) {
+          w.kind[std::size_t(o)] = PointKind::Deep;
+          continue;
+        }
+        candidates.clear();
+        for (int n = 0; n < 7; ++n) {
+          openvdb::Coord nc = c;
+          if (n > 0) nc[(n - 1) / 2] += n % 2 ? -1 : 1;
+          const std::int32_t p = polyAcc.getValue(nc);
+          if ((n == 0 || polyAcc.isValueOn(nc)) && p >= 0 && std::size_t(p) < mesh.quads.size())
+            candidates.push_back(p);
+        }
+        std::sort(candidates.begin(), candidates.end());
+        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+        if (candidates.empty()) {
+          w.kind[std::size_t(o)] = PointKind::Deep;
+          continue;
+        }
+        const openvdb::Vec3d v = c.asVec3d();
+        double best = std::numeric_limits<double>::infinity();
+        std::int32_t bestPolygon = -1;
+        openvdb::Vec3d closest(0, 0, 0), cp;
+        for (const std::int32_t p : candidates) {  // ascending: a tie keeps the lowest index
+          const auto& [center, radius] = quadSpheres[std::size_t(p)];
+          const double lower = (v - center).length() - radius;
+          if (lower > 0 && lower * lower > best * (1 + 1e-9)) continue;  // farther than the best
+          const double d2 = quadSquaredDistance(mesh, std::size_t(p), v, cp);
+          if (d2 < best || (d2 == best && p < bestPolygon)) {
+            best = d2;
+            bestPolygon = p;
+            closest = cp;
+          }
+        }
+        w.kind[std::size_t(o)] = PointKind::Band;
+        w.closest[std::size_t(o)] = openvdb::Vec3f(closest - v);
+      }
+    }
+  });
+  dist.reset();
+  polygons.reset();
+  sign.reset();
+
+  // Medial points on the lattice edges where the closest-point map jumps; and the local maxima
+  // of the distance (26 neighbours), the half-thickness of a wall or a rod, or a ball's radius.
+  std::vector<std::vector<openvdb::Vec3d>> found(origins.size());
+  std::vector<double> smallestMaximum(origins.size(), std::numeric_limits<double>::infinity());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const BlockWork& w = work[b];
+      for (int o = 0; o < kPoints; ++o) {
+        if (w.kind[std::size_t(o)] != PointKind::Band) continue;
+        const openvdb::Coord c = pointCoord(origins[b], o);
+        const openvdb::Vec3d v = c.asVec3d();
+        const openvdb::Vec3d toV = -openvdb::Vec3d(w.closest[std::size_t(o)]);  // c(v) -> v
+        const openvdb::Vec3d cv = v - toV;
+        const double lenV = toV.length();
+        if (!(lenV > 1e-9)) continue;
+        bool maximum = true;
+        for (int n = 0; n < 27 && maximum; ++n) {
+          if (n == 13) continue;  // the point itself
+          int no = 0;
+          const std::int32_t nb = lattice->locate(toArray(c.offsetBy(n % 3 - 1, n / 3 % 3 - 1, n / 9 - 1)), no);
+          if (nb < 0) continue;
+          const PointKind kind = work[std::size_t(nb)].kind[std::size_t(no)];
+          maximum = kind == PointKind::Outside ||
+                    (kind == PointKind::Band &&
+                     openvdb::Vec3d(work[std::size_t(nb)].closest[std::size_t(no)]).length() <= lenV);
+        }
+        if (maximum) smallestMaximum[b] = std::min(smallestMaximum[b], lenV);
+        for (int axis = 0; axis < 3; ++axis) {
+          openvdb::Coord uc = c;
+          uc[axis] += 1;
+          int uo = 0;
+          const std::int32_t ub = lattice->locate(toArray(uc), uo);
+          if (ub < 0 || work[std::size_t(ub)].kind[std::size_t(uo)] != PointKind::Band) continue;
+          const openvdb::Vec3d u = uc.asVec3d();
+          const openvdb::Vec3d toU = -openvdb::Vec3d(work[std::size_t(ub)].closest[std::size_t(uo)]);
+          const openvdb::Vec3d cu = u - toU;
+          const double lenU = toU.length();
+          if (!(lenU > 1e-9)) continue;
+          const double cosine = toV.dot(toU) / (lenV * lenU);
+          if (!(cosine < kMedialCos) || !((cv - cu).length() > kMedialSeparation)) continue;
+          // The point v + s e of the edge equidistant from c(v) and c(u).
+          const double denominator = 2 * (cu[axis] - cv[axis]);
+          const double numerator = (v - cu).lengthSqr() - (v - cv).lengthSqr();
+          double s = std::abs(denominator) > 1e-12 ? numerator / denominator : 0.5;
+          s = std::min(std::max(s, 0.0), 1.0);
+          openvdb::Vec3d p = v;
+          p[axis] += s;
+          found[b].push_back(p);
+        }
+      }
+    }
+  });
+  std::vector<openvdb::Vec3d> medial;  // index space
+  for (auto& part : found) medial.insert(medial.end(), part.begin(), part.end());
+  found = {};
+
+  // Distance to the nearest medial point: seeded at the corners of each medial point's cell.
+  for (std::size_t m = 0; m < medial.size(); ++m) {
+    const openvdb::Vec3d& p = medial[m];
+    const int x0 = int(std::floor(p[0])), y0 = int(std::floor(p[1])), z0 = int(std::floor(p[2]));
+    for (int corner = 0; corner < 8; ++corner) {
+      const std::array<int, 3> q{x0 + (corner & 1), y0 + ((corner >> 1) & 1), z0 + ((corner >> 2) & 1)};
+      int o = 0;
+      const std::int32_t b = lattice->locate(q, o);
+      if (b < 0) continue;
+      BlockWork& w = work[std::size_t(b)];
+      const float d2 = float((openvdb::Vec3d(q[0], q[1], q[2]) - p).lengthSqr());
+      if (d2 < w.medialSq[std::size_t(o)]) {
+        w.medialSq[std::size_t(o)] = d2;
+        w.medial[std::size_t(o)] = std::int32_t(m);
+      }
+    }
+  }
+  propagateNearestMedial(*lattice, work, medial);
+
+  // lfs = min(d + dist(x, M), reach); +inf outside.
+  lattice->blocks.resize(origins.size());
+  std::uint64_t inside = 0, band = 0;
+  for (std::size_t b = 0; b < origins.size(); ++b) {
+    const BlockWork& w = work[b];
+    FeatureSizeLattice::Block& out = lattice->blocks[b];
+    for (int o = 0; o < kPoints; ++o) {
+      switch (w.kind[std::size_t(o)]) {
+        case PointKind::Outside:
+          out[std::size_t(o)] = std::numeric_limits<float>::infinity();
+          break;
+        case PointKind::Deep:
+          ++inside;
+          out[std::size_t(o)] = float(reach);
+          break;
+        case PointKind::Band: {
+          ++inside;
+          ++band;
+          const double d = double(w.closest[std::size_t(o)].length());
+          const double lfs = (d + std::sqrt(double(w.medialSq[std::size_t(o)]))) * h;
+          out[std::size_t(o)] = float(std::min(lfs, reach));
+          break;
+        }
+      }
+    }
+  }
+  if (inside == 0) throw noPointInside();
+
+  if (stats) {
+    stats->voxelSize = h;
+    stats->reach = reach;
+    stats->estimatedVoxels = estimate;
+    stats->storedPoints = std::uint64_t(origins.size()) * kPoints;
+    stats->interiorPoints = band;
+    stats->medialPoints = medial.size();
+    double thinnest = std::numeric_limits<double>::infinity();
+    for (const double m : smallestMaximum) thinnest = std::min(thinnest, 2 * m * h);
+    stats->thinnestPart = thinnest;
+    stats->memoryBytes = lattice->blocks.size() * sizeof(FeatureSizeLattice::Block) +
+                         lattice->blockIndex.size() * sizeof(std::int32_t);
+  }
+  return lattice;
+}
+
+double defaultFeatureSizeVoxelSize(const CsgDomain<3>& domain, double floor, double reach,
+                                   std::uint64_t maxVoxels) {
+  if (!(floor > 0) || !std::isfinite(floor))
+    throw std::invalid_argument("the feature size floor must be positive and finite, got " + formatLength(floor));
+  if (!(reach >= 0) || !std::isfinite(reach))
+    throw std::invalid_argument("reach must be non-negative and finite, got " + formatLength(reach));
+  const AABB<3>& box = domain.bounds();
+  FeatureSizeOptions first;
+  first.voxelSize = std::min(box.maxExtent() / kFirstPassDivisions, std::cbrt(box.volume() / kFirstPassPoints));
+  first.reach = reach + 2 * first.voxelSize;
+  first.maxVoxels = maxVoxels;
+  FeatureSizeStats st;
+  openvdb_module::estimateFeatureSize(domain, first, &st);
+  const double t = st.thinnestPart;
+  return std::min(t / kLeastVoxelsAcrossThinnest,
+                  std::max(floor / kVoxelsPerFloor, std::min(t, 2 * reach) / kVoxelsAcrossThinnest));
+}
+
+double sampleSignedDistance(const BoundaryDistance<3>& grid, const Vec<3>& x) {
+  const auto* g = dynamic_cast<const VdbBoundaryDistance*>(&grid);
+  if (!g) throw std::invalid_argument("sampleSignedDistance: not a grid made by voxelizeDomain");
+  return g->signedDistance(x);
+}
+
+}  // namespace openvdb_module
+
+}  // namespace wellspaced
+
+extern "C" __attribute__((visibility("default"))) const wellspaced::VoxelizeModule* wellspacedVoxelizeModule() {
+  namespace m = wellspaced::openvdb_module;
+  static const wellspaced::VoxelizeModule table{m::voxelizeDomain, m::sampleSignedDistance, m::estimateFeatureSize,
+                                                m::defaultFeatureSizeVoxelSize};
+  return &table;
+}
