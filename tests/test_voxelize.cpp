@@ -16,6 +16,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "wellspaced/csg/openvdb_module.h"
 #include "wellspaced/csg/voxelize.h"
 #include "wellspaced/errors.h"
 
@@ -857,3 +858,21 @@ TEST(FeatureSize, LimitAndInvalidArguments) {
 
 }  // namespace
 }  // namespace wellspaced
+
+TEST(OpenVdbModule, AMissingModuleIsAClearError) {
+  try {
+    wellspaced::openVdbModuleSymbol(reinterpret_cast<const void*>(&wellspaced::estimateBandVoxels),
+                                    "libwellspaced_no_such_module.so", "anything");
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("cannot load /", 0), 0u) << what;
+    EXPECT_NE(what.find("/libwellspaced_no_such_module.so (the OpenVDB part of wellspaced): "), std::string::npos) << what;
+  }
+}
+
+TEST(OpenVdbModule, TheVoxelizationModuleIsFoundBesideTheLibrary) {
+  EXPECT_NE(wellspaced::openVdbModuleSymbol(reinterpret_cast<const void*>(&wellspaced::estimateBandVoxels),
+                                            "libwellspaced_csg_openvdb.so", "wellspacedVoxelizeModule"),
+            nullptr);
+}
