@@ -16,12 +16,13 @@
 namespace wellspaced {
 
 template <int D>
-PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
+PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, const SpacingField<D>& field,
                                                   double scale, const PointGenerationOptions& options,
-                                                  const FixedSeeds<D>& fixed) {
+                                                  const FixedSeeds<D>& fixed, const SeedReceiver<D>& out) {
   checkGeneration(domain, field, scale, options, fixed);
-  PointGenerationResult<D> result;
-  PointGenerationStats& stats = result.stats;
+  PointGenerationStats stats;
+  std::vector<SpacedPoint<D>> fixedSeeds(fixed.points.size());
+  for (std::size_t i = 0; i < fixedSeeds.size(); ++i) fixedSeeds[i] = {fixed.points[i], fixed.spacing[i]};
   const int L = options.oversampling;
   auto report = [&](const char* phase, double f) {
     if (options.progress) options.progress(phase, f);
@@ -41,10 +42,10 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   stats.candidatesGenerated = std::uint64_t(cellsPerLeaf<D>(L)) * leaves.size();
   stats.secondsOctree = secondsSince(t0);
   if (leaves.empty()) {
-    result.points = fixed.points;
-    result.spacing = fixed.spacing;
+    out.prepare(fixedSeeds.size());
+    out.write(0, fixedSeeds.data(), fixedSeeds.size());
     stats.points = stats.fixedPoints = fixed.points.size();
-    return result;
+    return stats;
   }
 
   // 2. Tiles: nodes of one level (see planTiles), filtered colour by colour.
@@ -93,32 +94,53 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
   for (const TileWork& w : work) addTileWork(stats, w);
   stats.secondsFilter = secondsSince(t0);
 
-  // 3. One result: the fixed seeds, then the tiles' in tile order, copied in parallel.
+  // 3. To the receiver: the fixed seeds, then the tiles' in tile order, in parallel.
   t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> offset(tiles.size() + 1, fixed.points.size());
   for (std::size_t t = 0; t < tiles.size(); ++t) offset[t + 1] = offset[t] + seeds[t].size;
   const std::size_t total = offset.back();
-  reserveLarge(result.points, total);
-  reserveLarge(result.spacing, total);
-  result.points.resize(total);
-  result.spacing.resize(total);
-  std::copy(fixed.points.begin(), fixed.points.end(), result.points.begin());
-  std::copy(fixed.spacing.begin(), fixed.spacing.end(), result.spacing.begin());
+  out.prepare(total);
+  out.write(0, fixedSeeds.data(), fixedSeeds.size());
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t t) {
-      for (std::size_t i = 0; i < seeds[t].size; ++i) {
-        result.points[offset[t] + i] = seeds[t].data[i].x;
-        result.spacing[offset[t] + i] = seeds[t].data[i].g;
-      }
+      if (seeds[t].size > 0) out.write(offset[t], seeds[t].data, seeds[t].size);
     });
   });
   scratch.clear();  // the workers' memory, their pools of seeds included
   stats.fixedPoints = fixed.points.size();
   stats.points = total;
   stats.secondsMerge = secondsSince(t0);
+  return stats;
+}
+
+template <int D>
+PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, const SpacingField<D>& field,
+                                                  double scale, const PointGenerationOptions& options,
+                                                  const FixedSeeds<D>& fixed) {
+  PointGenerationResult<D> result;
+  SeedReceiver<D> into;
+  into.prepare = [&](std::size_t total) {
+    reserveLarge(result.points, total);
+    reserveLarge(result.spacing, total);
+    result.points.resize(total);
+    result.spacing.resize(total);
+  };
+  into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      result.points[first + i] = seeds[i].x;
+      result.spacing[first + i] = seeds[i].g;
+    }
+  };
+  result.stats = generateWellSpacedPointsInto(domain, field, scale, options, fixed, into);
   return result;
 }
 
+template PointGenerationStats generateWellSpacedPointsInto<2>(const CsgDomain<2>&, const SpacingField<2>&, double,
+                                                              const PointGenerationOptions&, const FixedSeeds<2>&,
+                                                              const SeedReceiver<2>&);
+template PointGenerationStats generateWellSpacedPointsInto<3>(const CsgDomain<3>&, const SpacingField<3>&, double,
+                                                              const PointGenerationOptions&, const FixedSeeds<3>&,
+                                                              const SeedReceiver<3>&);
 template PointGenerationResult<2> generateWellSpacedPoints<2>(const CsgDomain<2>&, const SpacingField<2>&, double,
                                                               const PointGenerationOptions&, const FixedSeeds<2>&);
 template PointGenerationResult<3> generateWellSpacedPoints<3>(const CsgDomain<3>&, const SpacingField<3>&, double,

@@ -13,6 +13,7 @@
 
 #include "flat_hash_map.h"
 #include "wellspaced/csg/vec.h"
+#include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/morton.h"
 
 namespace wellspaced {
@@ -117,12 +118,6 @@ class LocalSeedIndex {
   int maxLevel_ = -1;
 };
 
-/// A point with its spacing g (length units).
-template <int D>
-struct SpacedPoint {
-  Vec<D> x;
-  double g;
-};
 
 /// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its
 /// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k

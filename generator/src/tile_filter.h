@@ -399,8 +399,9 @@ struct TilePlan {
 
 /// @brief The tile level: nodes no smaller than the largest g (so that same-colour tiles, one
 /// tile apart, cannot conflict) and no smaller than any leaf (so a leaf lies in one tile), of
-/// about 4096 candidates each: a tile's candidates and seed grid then stay in the L2 cache
-/// (measured: 1.07x faster than 32768, 1.13x than 512; the halo exchange stays cheap), and
+/// about 4096 candidates each (the level nearest that in log scale: 2^(D/2) times more or fewer
+/// at most): a tile's candidates and seed grid then stay in the L2 cache (measured: 1.07x faster
+/// than 32768, 1.13x than 512; the halo exchange stays cheap), and
 /// enough tiles that every colour keeps the workers busy (never depending on the thread count).
 /// Both generation modes call it with the same counts, so they cut the same tiles.
 /// @param leaves the tree's leaf count (> 0)
@@ -423,7 +424,7 @@ TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, dou
   while (plan.level < kMaxTreeLevel && side(plan.level + 1) >= plan.maxSpacing) ++plan.level;
   plan.level = std::min(plan.level, minLeafLevel);
   const double targetTiles = std::max(64.0, double(leaves) * cells / 4096.0);
-  plan.level = std::min(plan.level, int(std::floor(std::log2(targetTiles) / D)));
+  plan.level = std::min(plan.level, int(std::lround(std::log2(targetTiles) / D)));
   return plan;
 }
 

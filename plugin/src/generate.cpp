@@ -228,25 +228,27 @@ void reportGeneration(Generation<D>& g, const PointGenerationStats& stats, const
 template <int D>
 SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
   Generation<D> g = prepareGeneration(scene, geometry, options);
-  PointGenerationResult<D> r =
-      generateWellSpacedPoints(*geometry.domain, *geometry.spacing, g.report.scale, g.options, g.fixed);
-  reportGeneration(g, r.stats, options);
   SeedSet out;
   out.dimension = D;
-  // On huge pages (a page fault per 4 KiB page was a tenth of the time at 10^6 seeds) and in
-  // parallel (one thread would be most of what does not scale). The generator's copy goes at
-  // once (the peak memory).
-  reserveLarge(out.points, r.points.size());
-  out.points.resize(r.points.size());
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, r.points.size(), 1 << 16), [&](const auto& range) {
-      for (std::size_t i = range.begin(); i != range.end(); ++i)
-        for (int k = 0; k < D; ++k) out.points[i][k] = r.points[i][k];
-    });
-  });
-  r.points = {};
-  out.spacing = std::move(r.spacing);
+  // Written by the generator's workers in parallel, on huge pages (a page fault per 4 KiB page
+  // of fresh memory costs about 12 us on the benchmark machine: 0.3 s per 10^7 seeds).
+  SeedReceiver<D> into;
+  into.prepare = [&](std::size_t total) {
+    reserveLarge(out.points, total);
+    reserveLarge(out.spacing, total);
+    out.points.resize(total);
+    out.spacing.resize(total);
+  };
+  into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<double, 3>& p = out.points[first + i];
+      for (int k = 0; k < D; ++k) p[k] = seeds[i].x[k];
+      out.spacing[first + i] = seeds[i].g;
+    }
+  };
+  const PointGenerationStats stats =
+      generateWellSpacedPointsInto(*geometry.domain, *geometry.spacing, g.report.scale, g.options, g.fixed, into);
+  reportGeneration(g, stats, options);
   out.featureDimension = std::move(g.fixedDimension);
   out.featureDimension.resize(out.points.size(), 3);
   out.surfaces = std::move(g.fixedSurfaces);

@@ -59,6 +59,22 @@ struct FixedSeeds {
   std::vector<double> spacing;  ///< g at each point (length units), same size as points
 };
 
+/// A seed with its spacing g (length units).
+template <int D>
+struct SpacedPoint {
+  Vec<D> x;
+  double g;
+};
+
+/// @brief Where generateWellSpacedPointsInto puts the seeds, with no gathering copy of its own:
+/// prepare(total) once, then write(first, seeds, n) for disjoint ranges [first, first + n) that
+/// cover [0, total) (the fixed seeds, then each tile's), from several threads at once.
+template <int D>
+struct SeedReceiver {
+  std::function<void(std::size_t total)> prepare;
+  std::function<void(std::size_t first, const SpacedPoint<D>* seeds, std::size_t n)> write;
+};
+
 template <int D>
 struct PointGenerationResult {
   std::vector<Vec<D>> points;   ///< the fixed seeds, then each tile's in tile (Morton) order
@@ -85,6 +101,13 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
                                                   const FixedSeeds<D>& fixed = FixedSeeds<D>{});
 
 /// Receives seeds in order: n points with their g (valid during the call only).
+/// @brief generateWellSpacedPoints, the seeds handed to out in the same order (see SeedReceiver):
+/// the caller's storage is filled directly, in parallel. Same throws.
+template <int D>
+PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, const SpacingField<D>& field,
+                                                  double scale, const PointGenerationOptions& options,
+                                                  const FixedSeeds<D>& fixed, const SeedReceiver<D>& out);
+
 template <int D>
 using SeedSink = std::function<void(const Vec<D>* points, const double* spacing, std::size_t n)>;
 
