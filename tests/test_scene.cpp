@@ -10,12 +10,15 @@
 #include "broken_scenes.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/fields/data_fields.h"
+#include "temp_dir.h"
 #include "wellspaced/scene.h"
+#include "wellspaced/wellspaced.h"
 
 namespace wellspaced {
 namespace {
 
 using test::brokenScenes;
+namespace fs = std::filesystem;
 
 /// Each scene must be refused with exactly its message.
 void expectRefused(const std::vector<test::BrokenScene>& cases) {
@@ -295,6 +298,50 @@ TEST(SceneDataNodes, PlummerTermsAreCollectedWithTheScaleAbove) {
 TEST(SceneDataNodes, TwoGalaxiesExampleParses) {
   const Scene s = loadScene(std::string(WELLSPACED_SOURCE_DIR) + "/examples/two-galaxies.json");
   EXPECT_EQ(s.plummerTerms.size(), 2u);
+}
+
+
+class GenerateToFile : public wellspaced::test::TempDirTest {};
+
+// Both ways of writing while generating give the bytes of writeSeeds(generate()): in 3D with
+// boundary seeds (their feature columns), in 2D (z = 0), for .ply and .xyz, on 1 and 2 threads.
+TEST_F(GenerateToFile, BothModesWriteTheBytesOfWriteSeeds) {
+  const std::string scenes[] = {
+      R"({"domain": {"difference": [{"box": {"min": [0,0,0], "max": [1,1,1]}},
+                                    {"sphere": {"center": [1,1,1], "radius": 0.5}}]},
+          "spacing": {"min": [{"constant": 0.08}, {"point": {"at": [0.2,0.2,0.2], "size": 0.02, "grading": 0.5}}]}})",
+      R"({"dimension": 2, "domain": {"sphere": {"center": [0, 0], "radius": 1}},
+          "spacing": {"min": [{"constant": 0.05}, {"point": {"at": [0.5, 0], "size": 0.01, "grading": 0.4}}]}})"};
+  for (const std::string& text : scenes)
+    for (const char* ext : {".ply", ".xyz"}) {
+      SCOPED_TRACE(text.substr(0, 40) + ext);
+      Scene expectedScene = parseScene(text, "s.json");
+      const fs::path expected = dir_ / (std::string("expected") + ext);
+      const SeedSet seeds = generate(expectedScene, GenerateOptions{});
+      writeSeeds(seeds, expected.string());
+      ASSERT_GT(seeds.points.size(), 100u);
+      for (const FileGeneration mode : {FileGeneration::InMemory, FileGeneration::Streamed})
+        for (const int threads : {1, 2}) {
+          Scene scene = parseScene(text, "s.json");
+          GenerateOptions options;
+          options.threads = threads;
+          const fs::path out = dir_ / (std::string("out") + ext);
+          const Report r = generateToFile(scene, options, out.string(), mode);
+          EXPECT_EQ(r.points, seeds.points.size());
+          EXPECT_TRUE(wellspaced::test::readFile(out) == wellspaced::test::readFile(expected))
+              << (mode == FileGeneration::InMemory ? "in memory" : "streamed") << ", threads " << threads;
+        }
+    }
+}
+
+TEST_F(GenerateToFile, ARefusedSceneLeavesNoFile) {
+  Scene scene = parseScene(R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,1]}}, "spacing": {"constant": 0.01}})",
+                           "s.json");
+  GenerateOptions options;
+  options.maxPoints = 1000;
+  const fs::path out = dir_ / "out.ply";
+  EXPECT_THROW(generateToFile(scene, options, out.string(), FileGeneration::InMemory), LimitError);
+  EXPECT_TRUE(fs::is_empty(dir_));
 }
 
 }  // namespace

@@ -31,19 +31,8 @@ int runGenerate(const GenerateArgs& a) {
   options.threads = a.threads;
   options.maxPoints = a.maxPoints;
   options.progress = [&](const std::string& phase, double f) { progress(phase, f); };
-  Report r;
-  if (a.stream) {
-    r = generateToFile(scene, options, a.output);
-  } else {
-    SeedSet seeds = generate(scene, options);
-    progress("write", 0);
-    const auto t0 = std::chrono::steady_clock::now();
-    writeSeeds(seeds, a.output);
-    r = std::move(seeds.report);
-    r.secondsWrite = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.secondsTotal += r.secondsWrite;
-    progress("write", 1);
-  }
+  const Report r =
+      generateToFile(scene, options, a.output, a.stream ? FileGeneration::Streamed : FileGeneration::InMemory);
   progress.finish();
   if (!a.report.empty()) writeFileAtomically(a.report, reportToJson(r));
   if (!a.quiet) {

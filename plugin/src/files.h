@@ -72,6 +72,25 @@ class AtomicFile {
     put(bytes.data(), bytes.size());
     if (std::fseek(file_, 0, SEEK_END) != 0) fail();
   }
+  /// Write bytes at offset (from the file's start) without moving the end of the sequential
+  /// writes: safe from several threads at once for disjoint ranges (pwrite). Call flush() after
+  /// the sequential writes these follow. @throw InputError on a write error
+  void writeAt(std::size_t offset, const void* data, std::size_t bytes) {
+    const char* p = static_cast<const char*>(data);
+    while (bytes > 0) {
+      const ssize_t n = ::pwrite(::fileno(file_), p, bytes, off_t(offset));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail();
+      p += n;
+      offset += std::size_t(n);
+      bytes -= std::size_t(n);
+    }
+  }
+  /// Hand what is buffered to the system (before writeAt). @throw InputError
+  void flush() {
+    flushText();
+    if (std::fflush(file_) != 0) fail();
+  }
   /// Close the temporary file without renaming it yet (see rename()). @throw InputError
   void close() {
     flushText();

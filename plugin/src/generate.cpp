@@ -1,11 +1,10 @@
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "boundary_pass.h"
@@ -286,6 +285,65 @@ Report generateToFileIn(Scene& scene, SceneGeometry<D>& geometry, const Generate
   return std::move(g.report);
 }
 
+template <int D>
+Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options,
+                                const std::string& path) {
+  if (seedFormatFor(path) != SeedFormat::Ply) {  // text rows have no fixed width: written after
+    SeedSet seeds = generateIn<D>(scene, geometry, options);
+    const auto t0 = std::chrono::steady_clock::now();
+    writeSeeds(seeds, path);
+    seeds.report.secondsWrite = secondsSince(t0);
+    seeds.report.secondsTotal += seeds.report.secondsWrite;
+    return std::move(seeds.report);
+  }
+  Generation<D> g = prepareGeneration(scene, geometry, options);
+  // With feature columns, as generate() gives every seed set it makes.
+  std::optional<PositionedPlyWriter> writer;
+  // Each worker's rows, written when the next tile does not follow them or they fill a few
+  // MiB: a worker gets runs of consecutive tiles, and a system call per tile (about 300 seeds)
+  // would cost more than the rows.
+  struct RowBatch {
+    std::uint64_t first = 0;
+    std::size_t rows = 0;
+    std::vector<char> bytes;
+  };
+  constexpr std::size_t kBatchBytes = std::size_t{1} << 22;
+  tbb::enumerable_thread_specific<RowBatch> batches;
+  auto flush = [&](RowBatch& b) {
+    if (b.rows > 0) writer->writeRows(b.first, b.bytes.data(), b.rows);
+    b.rows = 0;
+    b.bytes.clear();
+  };
+  SeedReceiver<D> into;
+  into.prepare = [&](std::size_t total) { writer.emplace(path, total, true); };
+  into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
+    RowBatch& b = batches.local();
+    if (b.rows > 0 && (b.first + b.rows != first || b.bytes.size() >= kBatchBytes)) flush(b);
+    if (b.rows == 0) b.first = first;
+    const std::size_t rowBytes = writer->rowBytes(), at = b.bytes.size();
+    b.bytes.resize(at + n * rowBytes);
+    const std::array<int, 3> none{-1, -1, -1};
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<double, 3> p{0, 0, 0};
+      for (int k = 0; k < D; ++k) p[k] = seeds[i].x[k];
+      const std::size_t index = first + i;
+      const bool fixed = index < g.fixedDimension.size();
+      putSeedPlyRow(b.bytes.data() + at + i * rowBytes, p, seeds[i].g, writer->features(),
+                    fixed ? g.fixedDimension[index] : 3, index < g.fixedSurfaces.size() ? g.fixedSurfaces[index] : none);
+    }
+    b.rows += n;
+  };
+  const PointGenerationStats stats =
+      generateWellSpacedPointsInto(*geometry.domain, *geometry.spacing, g.report.scale, g.options, g.fixed, into);
+  reportGeneration(g, stats, options);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (RowBatch& b : batches) flush(b);
+  writer->commit();
+  g.report.secondsWrite = stats.secondsMerge + secondsSince(t0);
+  g.report.secondsTotal = secondsSince(g.start);
+  return std::move(g.report);
+}
+
 }  // namespace
 
 Report prepareSpacing(Scene& scene, const GenerateOptions& options) {
@@ -303,7 +361,10 @@ SeedSet generate(Scene& scene, const GenerateOptions& options) {
                               : generateIn<2>(scene, scene.geometry2, options);
 }
 
-Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path) {
+Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path, FileGeneration mode) {
+  if (mode == FileGeneration::InMemory)
+    return scene.dimension == 3 ? generateToFileInMemoryIn<3>(scene, scene.geometry3, options, path)
+                                : generateToFileInMemoryIn<2>(scene, scene.geometry2, options, path);
   return scene.dimension == 3 ? generateToFileIn<3>(scene, scene.geometry3, options, path)
                               : generateToFileIn<2>(scene, scene.geometry2, options, path);
 }

@@ -54,6 +54,29 @@ void writeDoublePly(AtomicFile& f, std::size_t count, const std::vector<const ch
 SeedFileWriter::SeedFileWriter(const std::string& path, bool features)
     : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {}
 
+std::string seedPlyHeader(std::uint64_t count, bool features, std::size_t* countOffset) {
+  std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
+  if (countOffset) *countOffset = header.size();
+  header += fmt::format("{:0{}d}\nproperty double x\nproperty double y\nproperty double z\nproperty double spacing\n",
+                        count, kPlyCountDigits);
+  if (features) header += "property uchar dimension\nproperty int surface0\nproperty int surface1\nproperty int surface2\n";
+  return header + "end_header\n";
+}
+
+void putSeedPlyRow(char* row, const std::array<double, 3>& p, double spacing, bool features, std::uint8_t dimension,
+                   const std::array<int, 3>& surfaces) {
+  // Packed rows: 4 doubles and, with features, the dimension byte and 3 ints (little-endian, as
+  // this machine).
+  static_assert(sizeof(double) == 8, "PLY doubles are 8 bytes");
+  const double v[4] = {p[0], p[1], p[2], spacing};
+  std::memcpy(row, v, sizeof v);
+  if (features) {
+    row[sizeof v] = char(dimension);
+    const std::int32_t ids[3] = {surfaces[0], surfaces[1], surfaces[2]};
+    std::memcpy(row + sizeof v + 1, ids, sizeof ids);
+  }
+}
+
 void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::uint8_t dimension,
                          const std::array<int, 3>& surfaces) {
   ++count_;
@@ -61,37 +84,35 @@ void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::ui
     file_.print("{:.17g} {:.17g} {:.17g}\n", p[0], p[1], p[2]);
     return;
   }
-  // Packed rows: 4 doubles and, with features, the dimension byte and 3 ints (little-endian, as
-  // this machine).
-  static_assert(sizeof(double) == 8, "PLY doubles are 8 bytes");
-  const double v[4] = {p[0], p[1], p[2], spacing};
-  const std::size_t rowBytes = sizeof v + (features_ ? 1 + 3 * sizeof(std::int32_t) : 0);
+  const std::size_t rowBytes = seedPlyRowBytes(features_);
   if (filled_ + rowBytes > rows_.size()) flushRows();
-  char* row = rows_.data() + filled_;
-  std::memcpy(row, v, sizeof v);
-  if (features_) {
-    row[sizeof v] = char(dimension);
-    const std::int32_t ids[3] = {surfaces[0], surfaces[1], surfaces[2]};
-    std::memcpy(row + sizeof v + 1, ids, sizeof ids);
-  }
+  putSeedPlyRow(rows_.data() + filled_, p, spacing, features_, dimension, surfaces);
   filled_ += rowBytes;
 }
 
 void SeedFileWriter::flushRows() {
   if (!headerWritten_) {
-    std::string header =
-        fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
-    countOffset_ = header.size();
-    header += fmt::format("{:0{}d}\nproperty double x\nproperty double y\nproperty double z\nproperty double spacing\n",
-                          0, kPlyCountDigits);
-    if (features_)
-      header += "property uchar dimension\nproperty int surface0\nproperty int surface1\nproperty int surface2\n";
-    file_.write(header + "end_header\n");
+    file_.write(seedPlyHeader(0, features_, &countOffset_));
     headerWritten_ = true;
   }
   file_.write(rows_.data(), filled_);
   filled_ = 0;
 }
+
+PositionedPlyWriter::PositionedPlyWriter(const std::string& path, std::uint64_t rows, bool features)
+    // As writeSeeds: a file of no seeds has no feature columns.
+    : features_(features && rows > 0), rowBytes_(seedPlyRowBytes(features_)), file_(path) {
+  const std::string header = seedPlyHeader(rows, features_);
+  headerBytes_ = header.size();
+  file_.write(header);
+  file_.flush();
+}
+
+void PositionedPlyWriter::writeRows(std::uint64_t first, const char* rows, std::size_t n) {
+  file_.writeAt(headerBytes_ + std::size_t(first) * rowBytes_, rows, n * rowBytes_);
+}
+
+void PositionedPlyWriter::commit() { file_.commit(); }
 
 void SeedFileWriter::commit() {
   if (ply_) {

@@ -17,6 +17,38 @@ namespace wellspaced {
 /// Digits of the PLY vertex count: any 64-bit count fits.
 constexpr int kPlyCountDigits = 20;
 
+/// The header of a seed .ply of count vertices; countOffset: where the count's digits start.
+std::string seedPlyHeader(std::uint64_t count, bool features, std::size_t* countOffset = nullptr);
+
+/// Bytes of a seed .ply row: x, y, z, spacing and, with features, the dimension and 3 surfaces.
+constexpr std::size_t seedPlyRowBytes(bool features) { return 4 * 8 + (features ? 1 + 3 * 4 : 0); }
+
+/// Write row i of a seed .ply (seedPlyRowBytes(features) bytes at row).
+void putSeedPlyRow(char* row, const std::array<double, 3>& p, double spacing, bool features, std::uint8_t dimension,
+                   const std::array<int, 3>& surfaces);
+
+/// @brief A seed .ply of known size whose rows are written at their places, from several
+/// threads at once: the bytes of writeSeeds of the same seeds, without holding them.
+class PositionedPlyWriter {
+ public:
+  /// @param path ending in .ply; @param rows the vertex count
+  /// @throw InputError if the file cannot be created or written (message names it)
+  PositionedPlyWriter(const std::string& path, std::uint64_t rows, bool features);
+  /// Rows [first, first + n): packed by the caller, n * rowBytes() bytes. Thread-safe for
+  /// disjoint ranges. @throw InputError on a write error
+  void writeRows(std::uint64_t first, const char* rows, std::size_t n);
+  std::size_t rowBytes() const { return rowBytes_; }
+  bool features() const { return features_; }
+  /// Give the file its name, all rows written. @throw InputError
+  void commit();
+
+ private:
+  bool features_;
+  std::size_t rowBytes_;
+  std::size_t headerBytes_ = 0;
+  AtomicFile file_;
+};
+
 class SeedFileWriter {
  public:
   /// @param path ending in .xyz or .ply

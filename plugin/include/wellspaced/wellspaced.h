@@ -120,14 +120,24 @@ struct SeedSet {
 /// @throw LimitError if the points or voxels would exceed the limits
 SeedSet generate(Scene& scene, const GenerateOptions& options);
 
-/// @brief generate() and writeSeeds() with bounded memory: the seeds are written to path as
-/// they are made, block by block of the octree in Morton order (see
-/// generateWellSpacedPointsStreamed), never all held. The file is byte for byte the one
+/// How generateToFile holds the seeds.
+enum class FileGeneration {
+  /// The whole octree at once; each tile's seeds kept until all are counted, then written at
+  /// their places in the file by the workers (a .ply; an .xyz is written after): the fastest,
+  /// with no copy of the seed set.
+  InMemory,
+  /// Block by block of the octree in Morton order (see generateWellSpacedPointsStreamed),
+  /// written as they are made, never all held: bounded memory.
+  Streamed
+};
+
+/// @brief generate() and writeSeeds() in one: the file is byte for byte the one
 /// writeSeeds(generate(scene, options), path) writes, and the report the same but for the
 /// times (secondsWrite: writing, secondsTotal: all of it). Atomic as writeSeeds: a failure
 /// leaves no file.
 /// @throw InputError, LimitError as generate() and writeSeeds()
-Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path);
+Report generateToFile(Scene& scene, const GenerateOptions& options, const std::string& path,
+                      FileGeneration mode = FileGeneration::Streamed);
 
 /// @brief Make the scene's spacing ready to evaluate, as generate() does before it generates:
 /// build the distance grid if the formula has `boundary` terms, bound alpha, choose the scale.
