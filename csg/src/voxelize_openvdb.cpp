@@ -42,6 +42,7 @@
 #include <cstdio>
 #include <mutex>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 #include <vector>
 
@@ -454,6 +455,105 @@ struct BoundaryMesh {
   std::vector<openvdb::Vec4I> quads;
 };
 
+/// @brief Replace the quads of flat axis-aligned faces by rectangles of up to 2 x 2 of them. On a
+/// face perpendicular to an axis, away from its edges, each cell's vertex is the mass point of its
+/// crossings: the cell's center across, the plane along the axis; the quad of the lattice edge at
+/// (i, j) is then the unit square around (i, j) in that plane. The union of the squares is the
+/// union of the rectangles, so the distances to the mesh are the same (to the crossings' 1e-10
+/// voxel), and meshToVolume, whose cost grows with the polygons a voxel sees, is faster.
+/// Larger rectangles would be faster still (0.56 -> 0.19 s for a cube with one polygon a face
+/// instead of 75 x 75), but with 3 x 3 and more meshToVolume (OpenVDB 10) missed the rectangle
+/// for some voxels two layers off the face and took a neighbouring square instead (distances 0.06
+/// voxel too large in Voxelize.BoxCornersAndEdgesStaySharp); 2 x 2 gives the same grid as none.
+/// @param crossings the sign-changing edges, one per quad of mesh (same order)
+void mergeFlatQuads(const std::vector<Crossing>& crossings, BoundaryMesh& mesh) {
+  constexpr double kFlat = 1e-6;  // voxels: far above the crossings' accuracy, far below anything seen
+  struct Square {
+    int axis;
+    std::int64_t plane;  // the plane's position in units of kFlat / 2, for grouping
+    int i, j;            // the edge's coordinates across the axis (axis + 1, axis + 2)
+    std::size_t quad;
+  };
+  std::vector<Square> squares;
+  std::vector<bool> merged(mesh.quads.size(), false);
+  for (std::size_t e = 0; e < mesh.quads.size(); ++e) {
+    const Crossing& x = crossings[e];
+    const int a = x.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    const openvdb::Vec4I& q = mesh.quads[e];
+    const double plane = mesh.points[q[0]][a];
+    // The cells around the edge, in quad order: v, v - e_b, v - e_b - e_c, v - e_c.
+    const double centreB[4] = {x.v[b] + 0.5, x.v[b] - 0.5, x.v[b] - 0.5, x.v[b] + 0.5};
+    const double centreC[4] = {x.v[c] + 0.5, x.v[c] + 0.5, x.v[c] - 0.5, x.v[c] - 0.5};
+    bool square = true;
+    for (int k = 0; k < 4 && square; ++k) {
+      const openvdb::Vec3d& p = mesh.points[q[k]];
+      square = std::abs(p[a] - plane) <= kFlat && std::abs(p[b] - centreB[k]) <= kFlat &&
+               std::abs(p[c] - centreC[k]) <= kFlat;
+    }
+    if (square) squares.push_back({a, std::llround(plane / (0.5 * kFlat)), x.v[b], x.v[c], e});
+  }
+  std::sort(squares.begin(), squares.end(), [](const Square& x, const Square& y) {
+    return std::tie(x.axis, x.plane, x.j, x.i) < std::tie(y.axis, y.plane, y.j, y.i);
+  });
+  std::vector<openvdb::Vec4I> kept;
+  constexpr int kMostSide = 2;  // squares along each side of a rectangle (see above)
+  std::vector<bool> used(squares.size(), false);
+  auto find = [&](std::size_t from, const Square& s, int i, int j) -> std::size_t {
+    const Square key{s.axis, s.plane, i, j, 0};
+    auto it = std::lower_bound(squares.begin() + std::ptrdiff_t(from), squares.end(), key,
+                               [](const Square& x, const Square& y) {
+                                 return std::tie(x.axis, x.plane, x.j, x.i) < std::tie(y.axis, y.plane, y.j, y.i);
+                               });
+    const bool hit = it != squares.end() && it->axis == s.axis && it->plane == s.plane && it->i == i && it->j == j;
+    return hit ? std::size_t(it - squares.begin()) : squares.size();
+  };
+  for (std::size_t k = 0; k < squares.size(); ++k) {
+    if (used[k]) continue;
+    const Square& s = squares[k];
+    int width = 1, height = 1;
+    for (std::size_t n = k + 1; n < squares.size() && width < kMostSide && !used[n] && squares[n].axis == s.axis &&
+                                squares[n].plane == s.plane && squares[n].j == s.j && squares[n].i == s.i + width;
+         ++n)
+      ++width;
+    std::vector<std::size_t> row;
+    while (height < kMostSide) {
+      row.clear();
+      for (int w = 0; w < width; ++w) {
+        const std::size_t n = find(k, s, s.i + w, s.j + height);
+        if (n == squares.size() || used[n]) break;
+        row.push_back(n);
+      }
+      if (int(row.size()) < width) break;
+      for (const std::size_t n : row) used[n] = true;
+      ++height;
+    }
+    for (int w = 0; w < width; ++w) used[k + std::size_t(w)] = true;
+    for (int w = 0; w < width; ++w) merged[squares[k + std::size_t(w)].quad] = true;
+    // The rows above were marked used; their quads are merged too.
+    for (int h = 1; h < height; ++h)
+      for (int w = 0; w < width; ++w) merged[squares[find(k, s, s.i + w, s.j + h)].quad] = true;
+    if (width == 1 && height == 1) {
+      merged[s.quad] = false;  // a lone square stays as it is
+      continue;
+    }
+    const int a = s.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    const double plane = mesh.points[mesh.quads[s.quad][0]][a];
+    const double b0 = s.i - 0.5, b1 = s.i + width - 0.5, c0 = s.j - 0.5, c1 = s.j + height - 0.5;
+    const openvdb::Index32 first = openvdb::Index32(mesh.points.size());
+    for (const auto& [u, v] : {std::pair{b1, c1}, std::pair{b0, c1}, std::pair{b0, c0}, std::pair{b1, c0}}) {
+      openvdb::Vec3d p;
+      p[a] = plane;
+      p[b] = u;
+      p[c] = v;
+      mesh.points.push_back(p);
+    }
+    kept.push_back(openvdb::Vec4I(first, first + 1, first + 2, first + 3));
+  }
+  for (std::size_t e = 0; e < mesh.quads.size(); ++e)
+    if (!merged[e]) kept.push_back(mesh.quads[e]);
+  mesh.quads = std::move(kept);
+}
+
 /// Dual contouring of the sign changes of `sdf` (the CSG level set of `domain`, voxel size h) with
 /// the analytic CSG's crossings and normals. See the file comment.
 BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, double h) {
@@ -543,12 +643,13 @@ BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, d
     }
   }
   cellIndex = {};
-  crossings = {};
   std::vector<openvdb::Vec3d> points(cells.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cells.size()), [&](const auto& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) points[i] = solveCell(cells[i]);
   });
-  return {std::move(points), std::move(quads)};
+  BoundaryMesh mesh{std::move(points), std::move(quads)};
+  mergeFlatQuads(crossings, mesh);
+  return mesh;
 }
 
 /// Euclidean narrow band of half-width `halfWidth` voxels around the boundary of `domain`, whose
