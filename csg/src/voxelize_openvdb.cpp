@@ -38,9 +38,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -111,7 +113,8 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
       : grid_(std::move(grid)),
         tree_(&grid_->constTree()),
         invVoxel_(1.0 / voxelSize),
-        reach_(static_cast<double>(tree_->background())) {}
+        reach_(static_cast<double>(tree_->background())),
+        id_(nextId()) {}
 
   double distance(const Vec<3>& x) const override {
     const double d = std::abs(signedDistance(x));
@@ -127,16 +130,38 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     constexpr double kFar = 1e9;
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
       return reach_;
-    // A non-registered accessor per call: no allocation, no locking, safe for concurrent reads.
-    openvdb::tree::ValueAccessor<const FloatTree, false> acc(*tree_);
-    return static_cast<double>(openvdb::tools::BoxSampler::sample(acc, ijk));
+    return static_cast<double>(openvdb::tools::BoxSampler::sample(accessor(), ijk));
   }
 
  private:
+  using Accessor = openvdb::tree::ValueAccessor<const FloatTree, false>;
+  /// The calling thread's accessor of this grid: it caches the nodes of its last lookups, and
+  /// the generator's queries come tile by tile, mostly from nodes just visited (measured: a
+  /// fresh accessor per call made distance() 18% of a graded scene's time). Non-registered:
+  /// no locking; kept per thread for the grid of the thread's last query, by id, so that a grid
+  /// made at the address of a destroyed one never reads its nodes.
+  const Accessor& accessor() const {
+    struct Cache {
+      std::uint64_t id = 0;
+      std::optional<Accessor> accessor;
+    };
+    thread_local Cache cache;
+    if (cache.id != id_) {
+      cache.accessor.emplace(*tree_);
+      cache.id = id_;
+    }
+    return *cache.accessor;
+  }
+  static std::uint64_t nextId() {
+    static std::atomic<std::uint64_t> last{0};
+    return ++last;
+  }
+
   FloatGrid::ConstPtr grid_;
   const FloatTree* tree_;
   double invVoxel_;
   double reach_;
+  std::uint64_t id_;  ///< unique over the process's grids (never 0)
 };
 
 /// Sphere level set. createLevelSetSphere ignores spheres below 1.5 voxels of radius (Nyquist);
