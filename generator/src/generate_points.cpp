@@ -118,19 +118,7 @@ PointGenerationResult<D> generateWellSpacedPoints(const CsgDomain<D>& domain, co
                                                   double scale, const PointGenerationOptions& options,
                                                   const FixedSeeds<D>& fixed) {
   PointGenerationResult<D> result;
-  SeedReceiver<D> into;
-  into.prepare = [&](std::size_t total) {
-    reserveLarge(result.points, total);
-    reserveLarge(result.spacing, total);
-    result.points.resize(total);
-    result.spacing.resize(total);
-  };
-  into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-      result.points[first + i] = seeds[i].x;
-      result.spacing[first + i] = seeds[i].g;
-    }
-  };
+  const SeedReceiver<D> into = seedVectorsReceiver<D>(result.points, result.spacing);
   result.stats = generateWellSpacedPointsInto(domain, field, scale, options, fixed, into);
   return result;
 }

@@ -229,22 +229,7 @@ SeedSet generateIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptio
   Generation<D> g = prepareGeneration(scene, geometry, options);
   SeedSet out;
   out.dimension = D;
-  // Written by the generator's workers in parallel, on huge pages (a page fault per 4 KiB page
-  // of fresh memory costs about 12 us on the benchmark machine: 0.3 s per 10^7 seeds).
-  SeedReceiver<D> into;
-  into.prepare = [&](std::size_t total) {
-    reserveLarge(out.points, total);
-    reserveLarge(out.spacing, total);
-    out.points.resize(total);
-    out.spacing.resize(total);
-  };
-  into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-      std::array<double, 3>& p = out.points[first + i];
-      for (int k = 0; k < D; ++k) p[k] = seeds[i].x[k];
-      out.spacing[first + i] = seeds[i].g;
-    }
-  };
+  const SeedReceiver<D> into = seedVectorsReceiver<D>(out.points, out.spacing);
   const PointGenerationStats stats =
       generateWellSpacedPointsInto(*geometry.domain, *geometry.spacing, g.report.scale, g.options, g.fixed, into);
   reportGeneration(g, stats, options);

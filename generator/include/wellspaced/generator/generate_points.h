@@ -11,6 +11,7 @@
 
 #include "wellspaced/csg/csg_tree.h"
 #include "wellspaced/fields/spacing_field.h"
+#include "wellspaced/generator/huge_pages.h"
 
 namespace wellspaced {
 
@@ -74,6 +75,27 @@ struct SeedReceiver {
   std::function<void(std::size_t total)> prepare;
   std::function<void(std::size_t first, const SpacedPoint<D>* seeds, std::size_t n)> write;
 };
+
+/// @brief A SeedReceiver that fills points and spacing, sized at prepare() on huge pages (a page
+/// fault per 4 KiB page of fresh memory cost about 12 us on the benchmark machine) and written
+/// by the workers in parallel. Point: anything with point[k] for k < D (Vec<D>, std::array).
+template <int D, class Point>
+SeedReceiver<D> seedVectorsReceiver(std::vector<Point>& points, std::vector<double>& spacing) {
+  SeedReceiver<D> into;
+  into.prepare = [&points, &spacing](std::size_t total) {
+    reserveLarge(points, total);
+    reserveLarge(spacing, total);
+    points.resize(total);
+    spacing.resize(total);
+  };
+  into.write = [&points, &spacing](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < D; ++k) points[first + i][k] = seeds[i].x[k];
+      spacing[first + i] = seeds[i].g;
+    }
+  };
+  return into;
+}
 
 template <int D>
 struct PointGenerationResult {
