@@ -46,7 +46,7 @@ struct PointGenerationStats {
   double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
   double secondsOctree = 0;
   double secondsFilter = 0;              ///< oversampling and filtering (wall clock)
-  double secondsMerge = 0;               ///< gathering the tiles' seeds into the result
+  double secondsMerge = 0;               ///< handing the tiles' seeds to the receiver (the copy, or the rows written)
   double cpuSecondsCandidates = 0;       ///< of the filter, summed over workers: drawing and ordering candidates
   double cpuSecondsHalo = 0;             ///< ... loading the neighbours' seeds
   double cpuSecondsSelect = 0;           ///< ... the greedy independent set
