@@ -16,12 +16,8 @@ namespace wellspaced {
 namespace {
 
 const VoxelizeModule& openVdb() {
-  static const VoxelizeModule* const table = [] {
-    using Table = const VoxelizeModule* (*)();
-    return reinterpret_cast<Table>(openVdbModuleSymbol(reinterpret_cast<const void*>(&estimateBandVoxels),
-                                                       kVoxelizeModuleFile, kVoxelizeModuleSymbol))();
-  }();
-  return *table;
+  return openVdbModuleTable<VoxelizeModule>(reinterpret_cast<const void*>(&estimateBandVoxels), kVoxelizeModuleFile,
+                                            kVoxelizeModuleSymbol);
 }
 
 }  // namespace

@@ -9,12 +9,8 @@ namespace wellspaced {
 namespace {
 
 const VdbGridModule& openVdb() {
-  static const VdbGridModule* const table = [] {
-    using Table = const VdbGridModule* (*)();
-    return reinterpret_cast<Table>(openVdbModuleSymbol(reinterpret_cast<const void*>(&readVdbScalarGrid),
-                                                       kVdbGridModuleFile, kVdbGridModuleSymbol))();
-  }();
-  return *table;
+  return openVdbModuleTable<VdbGridModule>(reinterpret_cast<const void*>(&readVdbScalarGrid), kVdbGridModuleFile,
+                                           kVdbGridModuleSymbol);
 }
 
 }  // namespace

@@ -18,4 +18,14 @@ namespace wellspaced {
 ///        or lacks the symbol
 void* openVdbModuleSymbol(const void* anchor, const std::string& fileName, const char* symbol);
 
+/// @brief The table of functions that the module's `symbol`, an extern "C" function returning
+/// `const Table*`, gives: loaded on the first call (thread-safe), the same table afterwards. One
+/// module per Table type. @throw std::runtime_error as openVdbModuleSymbol
+template <class Table>
+const Table& openVdbModuleTable(const void* anchor, const char* fileName, const char* symbol) {
+  static const Table* const table =
+      reinterpret_cast<const Table* (*)()>(openVdbModuleSymbol(anchor, fileName, symbol))();
+  return *table;
+}
+
 }  // namespace wellspaced
