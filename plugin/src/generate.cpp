@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <optional>
 #include <sstream>
 
 #include "boundary_pass.h"
@@ -281,9 +280,10 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
     seeds.report.secondsTotal += seeds.report.secondsWrite;
     return std::move(seeds.report);
   }
+  // With feature columns, as generate() gives every seed set it makes; created before the work,
+  // so that an unwritable path is refused at once.
+  PositionedPlyWriter file(path, true);
   Generation<D> g = prepareGeneration(scene, geometry, options);
-  // With feature columns, as generate() gives every seed set it makes.
-  std::optional<PositionedPlyWriter> writer;
   // Each worker's rows, written when the next tile does not follow them or they fill a few
   // MiB: a worker gets runs of consecutive tiles, and a system call per tile (about 300 seeds)
   // would cost more than the rows.
@@ -295,17 +295,17 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
   constexpr std::size_t kBatchBytes = std::size_t{1} << 22;
   tbb::enumerable_thread_specific<RowBatch> batches;
   auto flush = [&](RowBatch& b) {
-    if (b.rows > 0) writer->writeRows(b.first, b.bytes.data(), b.rows);
+    if (b.rows > 0) file.writeRows(b.first, b.bytes.data(), b.rows);
     b.rows = 0;
     b.bytes.clear();
   };
   SeedReceiver<D> into;
-  into.prepare = [&](std::size_t total) { writer.emplace(path, total, true); };
+  into.prepare = [&](std::size_t total) { file.begin(total); };
   into.write = [&](std::size_t first, const SpacedPoint<D>* seeds, std::size_t n) {
     RowBatch& b = batches.local();
     if (b.rows > 0 && (b.first + b.rows != first || b.bytes.size() >= kBatchBytes)) flush(b);
     if (b.rows == 0) b.first = first;
-    const std::size_t rowBytes = writer->rowBytes(), at = b.bytes.size();
+    const std::size_t rowBytes = file.rowBytes(), at = b.bytes.size();
     b.bytes.resize(at + n * rowBytes);
     const std::array<int, 3> none{-1, -1, -1};
     for (std::size_t i = 0; i < n; ++i) {
@@ -313,7 +313,7 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
       for (int k = 0; k < D; ++k) p[k] = seeds[i].x[k];
       const std::size_t index = first + i;
       const bool fixed = index < g.fixedDimension.size();
-      putSeedPlyRow(b.bytes.data() + at + i * rowBytes, p, seeds[i].g, writer->features(),
+      putSeedPlyRow(b.bytes.data() + at + i * rowBytes, p, seeds[i].g, file.features(),
                     fixed ? g.fixedDimension[index] : 3, index < g.fixedSurfaces.size() ? g.fixedSurfaces[index] : none);
     }
     b.rows += n;
@@ -323,7 +323,7 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
   reportGeneration(g, stats, options);
   const auto t0 = std::chrono::steady_clock::now();
   for (RowBatch& b : batches) flush(b);
-  writer->commit();
+  file.commit();
   g.report.secondsWrite = stats.secondsMerge + secondsSince(t0);
   g.report.secondsTotal = secondsSince(g.start);
   return std::move(g.report);

@@ -99,9 +99,13 @@ void SeedFileWriter::flushRows() {
   filled_ = 0;
 }
 
-PositionedPlyWriter::PositionedPlyWriter(const std::string& path, std::uint64_t rows, bool features)
-    // As writeSeeds: a file of no seeds has no feature columns.
-    : features_(features && rows > 0), rowBytes_(seedPlyRowBytes(features_)), file_(path) {
+PositionedPlyWriter::PositionedPlyWriter(const std::string& path, bool features)
+    : features_(features), rowBytes_(seedPlyRowBytes(features)), file_(path) {}
+
+void PositionedPlyWriter::begin(std::uint64_t rows) {
+  // As writeSeeds: a file of no seeds has no feature columns.
+  features_ = features_ && rows > 0;
+  rowBytes_ = seedPlyRowBytes(features_);
   const std::string header = seedPlyHeader(rows, features_);
   headerBytes_ = header.size();
   file_.write(header);

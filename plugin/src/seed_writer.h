@@ -27,13 +27,15 @@ constexpr std::size_t seedPlyRowBytes(bool features) { return 4 * 8 + (features 
 void putSeedPlyRow(char* row, const std::array<double, 3>& p, double spacing, bool features, std::uint8_t dimension,
                    const std::array<int, 3>& surfaces);
 
-/// @brief A seed .ply of known size whose rows are written at their places, from several
-/// threads at once: the bytes of writeSeeds of the same seeds, without holding them.
+/// @brief A seed .ply whose rows are written at their places, from several threads at once,
+/// once their count is known: the bytes of writeSeeds of the same seeds, without holding them.
 class PositionedPlyWriter {
  public:
-  /// @param path ending in .ply; @param rows the vertex count
-  /// @throw InputError if the file cannot be created or written (message names it)
-  PositionedPlyWriter(const std::string& path, std::uint64_t rows, bool features);
+  /// Create the (temporary) file, before any work. @param path ending in .ply
+  /// @throw InputError if the file cannot be created (message names it)
+  PositionedPlyWriter(const std::string& path, bool features);
+  /// Write the header of `rows` vertices (once, before writeRows). @throw InputError on a write error
+  void begin(std::uint64_t rows);
   /// Rows [first, first + n): packed by the caller, n * rowBytes() bytes. Thread-safe for
   /// disjoint ranges. @throw InputError on a write error
   void writeRows(std::uint64_t first, const char* rows, std::size_t n);
