@@ -603,9 +603,11 @@ PointGenerationResult<D> generateStreamed(const CsgDomain<D>& domain, const Spac
                                           const FixedSeeds<D>& fixed = FixedSeeds<D>{}) {
   PointGenerationResult<D> r;
   r.stats = generateWellSpacedPointsStreamed<D>(domain, field, scale, options, fixed,
-                                                [&](const Vec<D>* points, const double* spacing, std::size_t n) {
-                                                  r.points.insert(r.points.end(), points, points + n);
-                                                  r.spacing.insert(r.spacing.end(), spacing, spacing + n);
+                                                [&](const SpacedPoint<D>* seeds, std::size_t n) {
+                                                  for (std::size_t i = 0; i < n; ++i) {
+                                                    r.points.push_back(seeds[i].x);
+                                                    r.spacing.push_back(seeds[i].g);
+                                                  }
                                                 });
   return r;
 }

@@ -21,8 +21,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
                                                   const FixedSeeds<D>& fixed, const SeedReceiver<D>& out) {
   checkGeneration(domain, field, scale, options, fixed);
   PointGenerationStats stats;
-  std::vector<SpacedPoint<D>> fixedSeeds(fixed.points.size());
-  for (std::size_t i = 0; i < fixedSeeds.size(); ++i) fixedSeeds[i] = {fixed.points[i], fixed.spacing[i]};
+  const std::vector<SpacedPoint<D>> fixedSeeds = spacedPointsOf(fixed);
   const int L = options.oversampling;
   auto report = [&](const char* phase, double f) {
     if (options.progress) options.progress(phase, f);

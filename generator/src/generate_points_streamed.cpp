@@ -205,14 +205,8 @@ class BlockStream {
     t0 = std::chrono::steady_clock::now();
     for (const Tile& t : blocks_[b].tiles) {
       FilteredTile& tile = filtered_.at(t.code);
-      points_.resize(tile.seeds.size());
-      spacing_.resize(tile.seeds.size());
-      for (std::size_t i = 0; i < tile.seeds.size(); ++i) {
-        points_[i] = tile.seeds[i].x;
-        spacing_[i] = tile.seeds[i].g;
-      }
-      sink_(points_.data(), spacing_.data(), points_.size());
-      stats_.points += points_.size();
+      sink_(tile.seeds.data(), tile.seeds.size());
+      stats_.points += tile.seeds.size();
       tile.emitted = true;
       front_.push_back(t.code);
     }
@@ -294,8 +288,6 @@ class BlockStream {
   std::vector<Block> blocks_;
   std::unordered_map<std::uint64_t, FilteredTile> filtered_;  ///< every tile filtered so far
   std::vector<std::uint64_t> front_;  ///< emitted tiles whose seeds are kept
-  std::vector<Vec<D>> points_;        ///< one tile's seeds for the sink
-  std::vector<double> spacing_;
 };
 
 }  // namespace
@@ -321,7 +313,8 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   stats.secondsOctree = secondsSince(t0);
   stats.fixedPoints = stats.points = fixed.points.size();
   t0 = std::chrono::steady_clock::now();
-  sink(fixed.points.data(), fixed.spacing.data(), fixed.points.size());
+  const std::vector<SpacedPoint<D>> fixedSeeds = spacedPointsOf(fixed);
+  sink(fixedSeeds.data(), fixedSeeds.size());
   stats.secondsMerge = secondsSince(t0);
   if (count.leaves == 0) return stats;
 

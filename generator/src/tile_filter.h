@@ -119,6 +119,14 @@ int cellsPerLeaf(int oversampling) {
   return cells;
 }
 
+/// The fixed seeds as the generation hands them on (they lead its seeds).
+template <int D>
+std::vector<SpacedPoint<D>> spacedPointsOf(const FixedSeeds<D>& fixed) {
+  std::vector<SpacedPoint<D>> seeds(fixed.points.size());
+  for (std::size_t i = 0; i < seeds.size(); ++i) seeds[i] = {fixed.points[i], fixed.spacing[i]};
+  return seeds;
+}
+
 /// What both generation modes check and refuse before any work.
 /// @throw std::invalid_argument unless every fixed seed has its spacing
 /// @throw LimitError when the spacing needs more points than options.maxPoints

@@ -172,6 +172,23 @@ struct Generation {
   FixedSeeds<D> fixed;
   std::vector<std::uint8_t> fixedDimension;       ///< of each fixed seed (SeedSet::featureDimension)
   std::vector<std::array<int, 3>> fixedSurfaces;  ///< of each fixed seed (SeedSet::surfaces)
+
+  /// Seed `index` of the generation (the fixed seeds lead) with its feature columns, as
+  /// writeSeeds writes a SeedSet of generate() (2D seeds have z = 0).
+  void putRow(char* row, std::size_t index, const SpacedPoint<D>& seed) const {
+    putSeedPlyRow(row, point3(seed.x), seed.g, true, dimensionOf(index), surfacesOf(index));
+  }
+  std::uint8_t dimensionOf(std::size_t index) const {
+    return index < fixedDimension.size() ? fixedDimension[index] : 3;
+  }
+  std::array<int, 3> surfacesOf(std::size_t index) const {
+    return index < fixedSurfaces.size() ? fixedSurfaces[index] : std::array<int, 3>{-1, -1, -1};
+  }
+  static std::array<double, 3> point3(const Vec<D>& x) {
+    std::array<double, 3> p{0, 0, 0};
+    for (int k = 0; k < D; ++k) p[k] = x[k];
+    return p;
+  }
 };
 
 /// Everything before the interior filter: the spacing, the point limit, the boundary pass (3D),
@@ -248,15 +265,10 @@ Report generateToFileIn(Scene& scene, SceneGeometry<D>& geometry, const Generate
   SeedFileWriter writer(path, true);
   std::size_t written = 0;
   double secondsWrite = 0;
-  const SeedSink<D> sink = [&](const Vec<D>* points, const double* spacing, std::size_t n) {
+  const SeedSink<D> sink = [&](const SpacedPoint<D>* seeds, std::size_t n) {
     const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; ++i, ++written) {
-      std::array<double, 3> p{0, 0, 0};
-      for (int k = 0; k < D; ++k) p[k] = points[i][k];
-      const bool fixed = written < g.fixedDimension.size();
-      writer.add(p, spacing[i], fixed ? g.fixedDimension[written] : 3,
-                 fixed ? g.fixedSurfaces[written] : std::array<int, 3>{-1, -1, -1});
-    }
+    for (std::size_t i = 0; i < n; ++i, ++written)
+      writer.add(g.point3(seeds[i].x), seeds[i].g, g.dimensionOf(written), g.surfacesOf(written));
     secondsWrite += secondsSince(t0);
   };
   const PointGenerationStats stats = generateWellSpacedPointsStreamed(*geometry.domain, *geometry.spacing,
@@ -307,15 +319,7 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
     if (b.rows == 0) b.first = first;
     const std::size_t rowBytes = file.rowBytes(), at = b.bytes.size();
     b.bytes.resize(at + n * rowBytes);
-    const std::array<int, 3> none{-1, -1, -1};
-    for (std::size_t i = 0; i < n; ++i) {
-      std::array<double, 3> p{0, 0, 0};
-      for (int k = 0; k < D; ++k) p[k] = seeds[i].x[k];
-      const std::size_t index = first + i;
-      const bool fixed = index < g.fixedDimension.size();
-      putSeedPlyRow(b.bytes.data() + at + i * rowBytes, p, seeds[i].g, file.features(),
-                    fixed ? g.fixedDimension[index] : 3, index < g.fixedSurfaces.size() ? g.fixedSurfaces[index] : none);
-    }
+    for (std::size_t i = 0; i < n; ++i) g.putRow(b.bytes.data() + at + i * rowBytes, first + i, seeds[i]);
     b.rows += n;
   };
   const PointGenerationStats stats =

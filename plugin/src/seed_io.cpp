@@ -51,9 +51,6 @@ void writeDoublePly(AtomicFile& f, std::size_t count, const std::vector<const ch
 
 }  // namespace
 
-SeedFileWriter::SeedFileWriter(const std::string& path, bool features)
-    : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {}
-
 std::string seedPlyHeader(std::uint64_t count, bool features, std::size_t* countOffset) {
   std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment wellspaced {}\nelement vertex ", kVersion);
   if (countOffset) *countOffset = header.size();
@@ -77,6 +74,9 @@ void putSeedPlyRow(char* row, const std::array<double, 3>& p, double spacing, bo
   }
 }
 
+SeedFileWriter::SeedFileWriter(const std::string& path, bool features)
+    : ply_(seedFormatFor(path) == SeedFormat::Ply), features_(features), file_(path) {}
+
 void SeedFileWriter::add(const std::array<double, 3>& p, double spacing, std::uint8_t dimension,
                          const std::array<int, 3>& surfaces) {
   ++count_;
@@ -99,25 +99,6 @@ void SeedFileWriter::flushRows() {
   filled_ = 0;
 }
 
-PositionedPlyWriter::PositionedPlyWriter(const std::string& path, bool features)
-    : features_(features), rowBytes_(seedPlyRowBytes(features)), file_(path) {}
-
-void PositionedPlyWriter::begin(std::uint64_t rows) {
-  // As writeSeeds: a file of no seeds has no feature columns.
-  features_ = features_ && rows > 0;
-  rowBytes_ = seedPlyRowBytes(features_);
-  const std::string header = seedPlyHeader(rows, features_);
-  headerBytes_ = header.size();
-  file_.write(header);
-  file_.flush();
-}
-
-void PositionedPlyWriter::writeRows(std::uint64_t first, const char* rows, std::size_t n) {
-  file_.writeAt(headerBytes_ + std::size_t(first) * rowBytes_, rows, n * rowBytes_);
-}
-
-void PositionedPlyWriter::commit() { file_.commit(); }
-
 void SeedFileWriter::commit() {
   if (ply_) {
     if (count_ == 0) features_ = false;  // as writeSeeds of an empty set (no feature dimensions)
@@ -126,6 +107,24 @@ void SeedFileWriter::commit() {
   }
   file_.commit();
 }
+
+PositionedPlyWriter::PositionedPlyWriter(const std::string& path, bool features)
+    : features_(features), file_(path) {}
+
+void PositionedPlyWriter::begin(std::uint64_t rows) {
+  // As writeSeeds: a file of no seeds has no feature columns.
+  features_ = features_ && rows > 0;
+  const std::string header = seedPlyHeader(rows, features_);
+  headerBytes_ = header.size();
+  file_.write(header);
+  file_.flush();
+}
+
+void PositionedPlyWriter::writeRows(std::uint64_t first, const char* rows, std::size_t n) {
+  file_.writeAt(headerBytes_ + std::size_t(first) * rowBytes(), rows, n * rowBytes());
+}
+
+void PositionedPlyWriter::commit() { file_.commit(); }
 
 void writeSeeds(const SeedSet& seeds, const std::string& path) {
   const bool features = !seeds.featureDimension.empty();

@@ -39,14 +39,12 @@ class PositionedPlyWriter {
   /// Rows [first, first + n): packed by the caller, n * rowBytes() bytes. Thread-safe for
   /// disjoint ranges. @throw InputError on a write error
   void writeRows(std::uint64_t first, const char* rows, std::size_t n);
-  std::size_t rowBytes() const { return rowBytes_; }
-  bool features() const { return features_; }
+  std::size_t rowBytes() const { return seedPlyRowBytes(features_); }
   /// Give the file its name, all rows written. @throw InputError
   void commit();
 
  private:
   bool features_;
-  std::size_t rowBytes_;
   std::size_t headerBytes_ = 0;
   AtomicFile file_;
 };

@@ -130,8 +130,9 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
                                                   double scale, const PointGenerationOptions& options,
                                                   const FixedSeeds<D>& fixed, const SeedReceiver<D>& out);
 
+/// Receives the streamed seeds in their order, n at a time.
 template <int D>
-using SeedSink = std::function<void(const Vec<D>* points, const double* spacing, std::size_t n)>;
+using SeedSink = std::function<void(const SpacedPoint<D>* seeds, std::size_t n)>;
 
 /// @brief generateWellSpacedPoints with bounded memory: the same seeds, in the same order, handed
 /// to sink (the fixed seeds first, then the tiles' in tile order) instead of gathered. The octree
