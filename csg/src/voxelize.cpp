@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <limits>
 
 #include "voxelize_module.h"
 #include "wellspaced/csg/openvdb_module.h"
@@ -30,11 +28,7 @@ std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, d
   const AABB<3> e = b.expanded(bandWidth);
   double cap = 1;
   for (int i = 0; i < 3; ++i) cap *= std::ceil((e.hi[i] - e.lo[i]) / voxelSize) + 1;
-  const double estimate = std::min(band, cap);
-  // Saturating, rounded to nearest.
-  if (!(estimate > 0)) return 0;
-  if (estimate >= 9e18) return std::numeric_limits<std::uint64_t>::max();
-  return static_cast<std::uint64_t>(std::llround(estimate));
+  return toCount(std::min(band, cap));
 }
 
 std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain, const VoxelizeOptions& options,

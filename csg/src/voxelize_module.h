@@ -3,6 +3,10 @@
 ///        (voxelize_openvdb.cpp, loaded on first use; see openvdb_module.h).
 #pragma once
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
 #include "wellspaced/csg/voxelize.h"
 
 namespace wellspaced {
@@ -16,6 +20,13 @@ struct VoxelizeModule {
                                                                   FeatureSizeStats*);
   double (*defaultFeatureSizeVoxelSize)(const CsgDomain<3>&, double, double, std::uint64_t);
 };
+
+/// Saturating double -> uint64 conversion (rounded to nearest) for the estimates.
+inline std::uint64_t toCount(double v) {
+  if (!(v > 0)) return 0;
+  if (v >= 9e18) return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(std::llround(v));
+}
 
 inline constexpr const char* kVoxelizeModuleFile = "libwellspaced_csg_openvdb.so";
 inline constexpr const char* kVoxelizeModuleSymbol = "wellspacedVoxelizeModule";

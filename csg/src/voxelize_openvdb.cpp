@@ -87,13 +87,6 @@ std::string formatCount(double v) {
   return mantissa + "e" + std::to_string(exponent);
 }
 
-/// Saturating double -> uint64 conversion (rounded to nearest) for estimates.
-std::uint64_t toCount(double v) {
-  if (!(v > 0)) return 0;
-  if (v >= 9e18) return std::numeric_limits<std::uint64_t>::max();
-  return static_cast<std::uint64_t>(std::llround(v));
-}
-
 void validate(const VoxelizeOptions& o) {
   if (!(o.voxelSize > 0))
     throw std::invalid_argument("voxel size must be positive, got " + formatLength(o.voxelSize));
