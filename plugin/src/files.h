@@ -67,10 +67,8 @@ class AtomicFile {
   /// Replace bytes already written at offset (from the file's start) and go on at the end.
   /// @throw InputError on a write error
   void overwrite(std::size_t offset, const std::string& bytes) {
-    flushText();
-    if (std::fseek(file_, long(offset), SEEK_SET) != 0) fail();
-    put(bytes.data(), bytes.size());
-    if (std::fseek(file_, 0, SEEK_END) != 0) fail();
+    flush();
+    writeAt(offset, bytes.data(), bytes.size());
   }
   /// Write bytes at offset (from the file's start) without moving the end of the sequential
   /// writes: safe from several threads at once for disjoint ranges (pwrite). Call flush() after
