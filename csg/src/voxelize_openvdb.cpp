@@ -510,50 +510,36 @@ void mergeFlatQuads(const std::vector<Crossing>& crossings, BoundaryMesh& mesh) 
     }
     if (square) squares.push_back({a, std::llround(plane / (0.5 * kFlat)), x.v[b], x.v[c], e});
   }
-  std::sort(squares.begin(), squares.end(), [](const Square& x, const Square& y) {
+  // By plane, then row by row.
+  const auto order = [](const Square& x, const Square& y) {
     return std::tie(x.axis, x.plane, x.j, x.i) < std::tie(y.axis, y.plane, y.j, y.i);
-  });
-  std::vector<openvdb::Vec4I> kept;
-  constexpr int kMostSide = 2;  // squares along each side of a rectangle (see above)
-  std::vector<bool> used(squares.size(), false);
-  auto find = [&](std::size_t from, const Square& s, int i, int j) -> std::size_t {
-    const Square key{s.axis, s.plane, i, j, 0};
-    auto it = std::lower_bound(squares.begin() + std::ptrdiff_t(from), squares.end(), key,
-                               [](const Square& x, const Square& y) {
-                                 return std::tie(x.axis, x.plane, x.j, x.i) < std::tie(y.axis, y.plane, y.j, y.i);
-                               });
-    const bool hit = it != squares.end() && it->axis == s.axis && it->plane == s.plane && it->i == i && it->j == j;
-    return hit ? std::size_t(it - squares.begin()) : squares.size();
   };
+  std::sort(squares.begin(), squares.end(), order);
+  std::vector<openvdb::Vec4I> kept;
+  std::vector<bool> used(squares.size(), false);
+  const std::size_t none = squares.size();
   for (std::size_t k = 0; k < squares.size(); ++k) {
     if (used[k]) continue;
     const Square& s = squares[k];
-    int width = 1, height = 1;
-    for (std::size_t n = k + 1; n < squares.size() && width < kMostSide && !used[n] && squares[n].axis == s.axis &&
-                                squares[n].plane == s.plane && squares[n].j == s.j && squares[n].i == s.i + width;
-         ++n)
-      ++width;
-    std::vector<std::size_t> row;
-    while (height < kMostSide) {
-      row.clear();
-      for (int w = 0; w < width; ++w) {
-        const std::size_t n = find(k, s, s.i + w, s.j + height);
-        if (n == squares.size() || used[n]) break;
-        row.push_back(n);
+    // The unused square (di, dj) squares away from s, or none.
+    auto unusedAt = [&](int di, int dj) {
+      const Square key{s.axis, s.plane, s.i + di, s.j + dj, 0};
+      const auto it = std::lower_bound(squares.begin() + std::ptrdiff_t(k), squares.end(), key, order);
+      const bool hit = it != squares.end() && !order(key, *it) && !used[std::size_t(it - squares.begin())];
+      return hit ? std::size_t(it - squares.begin()) : none;
+    };
+    // Rightwards first, then the row above when it is as wide.
+    const std::size_t right = unusedAt(1, 0), up = unusedAt(0, 1);
+    const std::size_t upRight = right != none && up != none ? unusedAt(1, 1) : none;
+    const int width = right != none ? 2 : 1;
+    const int height = up != none && (width == 1 || upRight != none) ? 2 : 1;
+    if (width == 1 && height == 1) continue;  // a lone square stays as it is
+    for (const std::size_t m : {k, width == 2 ? right : none, height == 2 ? up : none,
+                                width == 2 && height == 2 ? upRight : none})
+      if (m != none) {
+        used[m] = true;
+        merged[squares[m].quad] = true;
       }
-      if (int(row.size()) < width) break;
-      for (const std::size_t n : row) used[n] = true;
-      ++height;
-    }
-    for (int w = 0; w < width; ++w) used[k + std::size_t(w)] = true;
-    for (int w = 0; w < width; ++w) merged[squares[k + std::size_t(w)].quad] = true;
-    // The rows above were marked used; their quads are merged too.
-    for (int h = 1; h < height; ++h)
-      for (int w = 0; w < width; ++w) merged[squares[find(k, s, s.i + w, s.j + h)].quad] = true;
-    if (width == 1 && height == 1) {
-      merged[s.quad] = false;  // a lone square stays as it is
-      continue;
-    }
     const int a = s.axis, b = (a + 1) % 3, c = (a + 2) % 3;
     const double plane = mesh.points[mesh.quads[s.quad][0]][a];
     const double b0 = s.i - 0.5, b1 = s.i + width - 0.5, c0 = s.j - 0.5, c1 = s.j + height - 0.5;
