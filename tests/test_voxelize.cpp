@@ -149,19 +149,25 @@ struct CheckResult {
 };
 
 /// Voxelizes and compares at random points around the domain with `exact` (signed, negative
-/// inside; exact where |d| < bandWidth at least).
+/// inside; exact where |d| < bandWidth at least inside, and outside where d < exteriorBand, or
+/// bandWidth if exteriorBand is 0). Outside, a thin band may be wider (enclosed cavities get the
+/// interior one): there the clamped distance lies between the two clampings.
 CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V3&)>& exact,
-                      double voxel, double band, int samples, unsigned seed) {
+                      double voxel, double band, int samples, unsigned seed, double exteriorBand = 0) {
   const CsgDomain<3> dom(root);
   VoxelizeOptions o;
   o.voxelSize = voxel;
   o.bandWidth = band;
+  o.exteriorBandWidth = exteriorBand;
   VoxelizeStats st;
   const auto grid = voxelizeDomain(dom, o, &st);
   const double reach = grid->reach();
   EXPECT_EQ(st.bandVoxels, int(std::ceil(band / voxel)) + 1);
   EXPECT_NEAR(reach, st.bandVoxels * voxel, 1e-6 * reach);
   EXPECT_EQ(st.bandWidth, reach);
+  const double outerBand = exteriorBand > 0 ? exteriorBand : band;
+  const double outerReach = exteriorBand > 0 ? (std::ceil(exteriorBand / voxel) + 1) * voxel : reach;
+  EXPECT_NEAR(st.exteriorBandWidth, outerReach, 1e-6 * reach);
   EXPECT_GT(st.activeVoxels, 0u);
   EXPECT_GT(st.memoryBytes, 0u);
   EXPECT_EQ(st.estimatedVoxels, estimateBandVoxels(dom, voxel, band));
@@ -177,24 +183,29 @@ CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V
     const double d = exact(x);
     const double s = sampleSignedDistance(*grid, x);
     const double g = grid->distance(x);
+    const double sideBand = d < 0 ? band : outerBand, sideReach = d < 0 ? reach : outerReach;
     // Everywhere: the clamped distance is within a voxel of the clamped truth.
-    EXPECT_NEAR(g, std::min(std::abs(d), reach), tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
+    EXPECT_GE(g, std::min(std::abs(d), sideReach) - tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
+    EXPECT_LE(g, std::min(std::abs(d), reach) + tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
     EXPECT_LE(g, reach);
-    if (std::abs(d) < band) {
+    if (std::abs(d) < sideBand) {
       ++r.inBand;
       EXPECT_NEAR(s, d, tol) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
       if (std::abs(s - d) / voxel > r.maxError) {
         r.maxError = std::abs(s - d) / voxel;
         r.worst = x;
       }
-    } else if (std::abs(d) >= reach + 2 * voxel) {
+    } else if (std::abs(d) >= sideReach + 2 * voxel) {
       ++r.beyond;
-      EXPECT_EQ(g, reach) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
+      if (d < 0 || exteriorBand == 0)
+        EXPECT_FLOAT_EQ(g, sideReach) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
+      else
+        EXPECT_GE(float(g), float(sideReach)) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
       EXPECT_EQ(s < 0, d < 0);
     }
   }
-  // Far away (outside the tree altogether) reads as reach, outside.
-  EXPECT_EQ(grid->distance(v3(1e3, -1e3, 5e2)), reach);
+  // Far away (outside the tree altogether) reads as the exterior band, outside.
+  EXPECT_FLOAT_EQ(grid->distance(v3(1e3, -1e3, 5e2)), outerReach);
   EXPECT_GT(sampleSignedDistance(*grid, v3(1e3, -1e3, 5e2)), 0);
   EXPECT_EQ(grid->distance(v3(1e12, 0, 0)), reach);
   EXPECT_EQ(grid->distance(v3(std::nan(""), 0, 0)), reach);
@@ -254,6 +265,37 @@ TEST(Voxelize, BoxWithEnclosedCavity) {
       0.025, 0.06, kSamples, 10);
   std::printf("box with cavity voxel 0.025: %d in band, max error %.3f voxel\n", r.inBand,
               r.maxError);
+}
+
+TEST(Voxelize, ThinExteriorBandKeepsTheInsideExact) {
+  // Deep inside, two voxels outside (the cavity is outside: its side gets the thin band or more),
+  // with the interior values of the symmetric band (up to which of two equally close polygons
+  // the band's expansion met first); fewer voxels.
+  const V3 lo = v3(-0.5, -0.5, -0.5), hi = v3(0.5, 0.5, 0.5), c = v3(0.05, -0.03, 0.02);
+  const double rad = 0.3, voxel = 0.025, band = 0.1;
+  const CsgNode<3> root = op(CsgOp::Difference, {box(lo, hi), sphere(c, rad)});
+  auto exact = [&](const V3& x) {
+    const double d = std::min(std::abs(boxDistance(lo, hi, x)), std::abs(sphereDistance(c, rad, x)));
+    return member(root, x, true) ? -d : d;
+  };
+  const auto r = checkGrid(root, exact, voxel, band, kSamples, 14, voxel);
+  EXPECT_GT(r.beyond, 0);
+  const CsgDomain<3> dom(root);
+  VoxelizeOptions symmetric, thin;
+  symmetric.voxelSize = thin.voxelSize = voxel;
+  symmetric.bandWidth = thin.bandWidth = band;
+  thin.exteriorBandWidth = voxel;
+  VoxelizeStats ss, ts;
+  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
+  EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int i = 0; i < 2000; ++i) {
+    const V3 x = v3(u(rng), u(rng), u(rng));
+    if (member(root, x, true)) EXPECT_NEAR(a->distance(x), b->distance(x), 1e-3 * voxel) << x[0] << "," << x[1] << "," << x[2];
+  }
+  std::printf("thin exterior band: %llu active voxels instead of %llu\n", (unsigned long long)ts.activeVoxels,
+              (unsigned long long)ss.activeVoxels);
 }
 
 /// Largest |grid - exact| (in voxels) at the voxel centers (no interpolation) within `radius`
@@ -551,10 +593,11 @@ TEST(Voxelize, LimitErrorMessage) {
 
 TEST(Voxelize, InvalidArguments) {
   const CsgDomain<3> unitBox(box(v3(0, 0, 0), v3(1, 1, 1)));
-  auto expectInvalid = [&](double voxel, double band, const std::string& message) {
+  auto expectInvalid = [&](double voxel, double band, const std::string& message, double exterior = 0) {
     VoxelizeOptions o;
     o.voxelSize = voxel;
     o.bandWidth = band;
+    o.exteriorBandWidth = exterior;
     try {
       voxelizeDomain(unitBox, o);
       FAIL() << "no invalid_argument for " << voxel << ", " << band;
@@ -568,6 +611,8 @@ TEST(Voxelize, InvalidArguments) {
   expectInvalid(INFINITY, 0.1, "voxel size must be finite, got inf");
   expectInvalid(0.01, 0, "band width must be positive, got 0");
   expectInvalid(0.01, -1, "band width must be positive, got -1");
+  expectInvalid(0.01, 0.1, "exterior band width must be finite and >= 0, got -0.1", -0.1);
+  expectInvalid(0.01, 0.1, "exterior band width must be finite and >= 0, got inf", INFINITY);
 
   struct NotAGrid : BoundaryDistance<3> {
     double distance(const V3&) const override { return 0; }

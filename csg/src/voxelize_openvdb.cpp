@@ -96,17 +96,22 @@ void validate(const VoxelizeOptions& o) {
     throw std::invalid_argument("band width must be positive, got " + formatLength(o.bandWidth));
   if (!std::isfinite(o.bandWidth))
     throw std::invalid_argument("band width must be finite, got " + formatLength(o.bandWidth));
+  if (!(o.exteriorBandWidth >= 0) || !std::isfinite(o.exteriorBandWidth))
+    throw std::invalid_argument("exterior band width must be finite and >= 0, got " +
+                                formatLength(o.exteriorBandWidth));
 }
 
-/// The distance grid: a narrow-band level set (world = index * voxel size) whose background, and
-/// so every value outside the active band, is +-reach(). Read-only after construction.
+/// The distance grid: a narrow-band level set (world = index * voxel size) whose every value
+/// beyond the active band is -reach() inside and the exterior band's width outside (at most
+/// reach()). Read-only after construction.
 class VdbBoundaryDistance final : public BoundaryDistance<3> {
  public:
-  VdbBoundaryDistance(FloatGrid::ConstPtr grid, double voxelSize)
+  /// @param reach the interior band's width (length units)
+  VdbBoundaryDistance(FloatGrid::ConstPtr grid, double voxelSize, double reach)
       : grid_(std::move(grid)),
         tree_(&grid_->constTree()),
         invVoxel_(1.0 / voxelSize),
-        reach_(static_cast<double>(tree_->background())),
+        reach_(reach),
         id_(nextId()) {}
 
   double distance(const Vec<3>& x) const override {
@@ -123,7 +128,21 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     constexpr double kFar = 1e9;
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
       return reach_;
-    return static_cast<double>(openvdb::tools::BoxSampler::sample(accessor(), ijk));
+    const Accessor& acc = accessor();
+    const openvdb::Coord base(openvdb::Coord::floor(ijk));
+    // Mostly (7 in 8 per axis) the 8 voxels around x lie in one leaf node: read them from its
+    // buffer, found once, instead of through 8 accessor lookups; the same values and the same
+    // interpolation as BoxSampler::sample, which does the rest.
+    constexpr int kLast = int(FloatTree::LeafNodeType::DIM) - 1;
+    if ((base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast) {
+      if (const auto* leaf = acc.probeConstLeaf(base)) {
+        const float* v = leaf->buffer().data() + FloatTree::LeafNodeType::coordToOffset(base);
+        constexpr int kY = FloatTree::LeafNodeType::DIM, kX = kY * kY;  // offsets of y + 1, x + 1
+        float data[2][2][2] = {{{v[0], v[1]}, {v[kY], v[kY + 1]}}, {{v[kX], v[kX + 1]}, {v[kX + kY], v[kX + kY + 1]}}};
+        return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+      }
+    }
+    return static_cast<double>(openvdb::tools::BoxSampler::sample(acc, ijk));
   }
 
  private:
@@ -656,18 +675,23 @@ BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, d
   return mesh;
 }
 
-/// Euclidean narrow band of half-width `halfWidth` voxels around the boundary of `domain`, whose
-/// CSG level set (right signs, distances only near the surface) is `sdf`. See the file comment.
+/// Euclidean narrow band around the boundary of `domain`, `interiorWidth` voxels deep inside and
+/// `exteriorWidth` outside, whose CSG level set (right signs, distances only near the surface) is
+/// `sdf`. See the file comment.
 FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
-                           const openvdb::math::Transform& xform, float halfWidth) {
+                           const openvdb::math::Transform& xform, float interiorWidth, float exteriorWidth) {
   namespace vt = openvdb::tools;
   const FloatTree& signTree = sdf.constTree();
   const BoundaryMesh boundary = contourBoundary(domain, sdf, xform.voxelSize()[0]);
 
-  // 3. Exact unsigned distances to the mesh (index-space points), signs from the CSG grid.
+  // 3. Exact distances to the mesh (index-space points), signs from the CSG grid. Signed, so that
+  // the band can be deep inside and thin outside: meshToVolume's own sign (enclosed cavities
+  // filled in) decides only which width a voxel gets, a cavity's voxels the interior one. Kept
+  // as they are: no renormalization (the magnitudes stay the unsigned distances) and no removal
+  // of the voxels it finds inside on both sides of the mesh (a cavity's surface).
   vt::QuadAndTriangleDataAdapter<openvdb::Vec3d, openvdb::Vec4I> mesh(boundary.points, boundary.quads);
-  FloatGrid::Ptr grid = vt::meshToVolume<FloatGrid>(mesh, xform, halfWidth, halfWidth,
-                                                    vt::UNSIGNED_DISTANCE_FIELD);
+  FloatGrid::Ptr grid = vt::meshToVolume<FloatGrid>(
+      mesh, xform, exteriorWidth, interiorWidth, vt::DISABLE_RENORMALIZATION | vt::DISABLE_INTERSECTING_VOXEL_REMOVAL);
   openvdb::tree::LeafManager<FloatTree> leaves(grid->tree());
   leaves.foreach([&signTree](FloatTree::LeafNodeType& leaf, size_t) {
     openvdb::tree::ValueAccessor<const FloatTree, false> acc(signTree);
@@ -676,7 +700,8 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
       it.setValue(acc.getValue(it.getCoord()) < 0 ? -v : v);
     }
   });
-  vt::signedFloodFill(grid->tree());
+  const float voxel = float(xform.voxelSize()[0]);
+  vt::signedFloodFillWithValues(grid->tree(), exteriorWidth * voxel, -interiorWidth * voxel);
   return grid;
 }
 
@@ -816,6 +841,10 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
                                 " is too many voxels of size " + formatLength(options.voxelSize));
   const int bandVoxels = static_cast<int>(std::ceil(bandRatio)) + 1;
   const float halfWidth = static_cast<float>(bandVoxels);
+  const double exteriorRatio = options.exteriorBandWidth / options.voxelSize * (1 - 1e-9);
+  const float exteriorWidth = options.exteriorBandWidth > 0
+                                  ? std::min(halfWidth, static_cast<float>(std::ceil(exteriorRatio)) + 1)
+                                  : halfWidth;
   const openvdb::math::Transform::Ptr xform =
       openvdb::math::Transform::createLinearTransform(double(voxelSize));
 
@@ -827,7 +856,7 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
     // Nothing resolved by the grid (empty domain): everything reads as reach, outside.
     grid = openvdb::createLevelSet<FloatGrid>(voxelSize, halfWidth);
   } else {
-    grid = rebuildBand(domain, *combined, *xform, halfWidth);
+    grid = rebuildBand(domain, *combined, *xform, halfWidth, exteriorWidth);
   }
   combined.reset();
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
@@ -836,13 +865,15 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
 
   if (stats) {
     stats->voxelSize = double(voxelSize);
-    stats->bandWidth = double(grid->background());
+    stats->bandWidth = double(halfWidth * voxelSize);
+    stats->exteriorBandWidth = double(exteriorWidth * voxelSize);
     stats->bandVoxels = bandVoxels;
     stats->estimatedVoxels = estimate;
     stats->activeVoxels = grid->activeVoxelCount();
     stats->memoryBytes = grid->memUsage();
   }
-  return std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize));
+  // The float product, as the band's values beyond it (see rebuildBand).
+  return std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize));
 }
 
 std::shared_ptr<const FeatureSizeLattice> estimateFeatureSize(const CsgDomain<3>& domain,

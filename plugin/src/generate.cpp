@@ -59,11 +59,15 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       VoxelizeOptions vo;
       vo.voxelSize = voxel;
       vo.bandWidth = reach + 2 * voxel;
+      // Outside, the formula is read only by the trilinear stencils of points in the domain and
+      // on its boundary, within a voxel of it: the least band (a third of the work at 8 voxels).
+      vo.exteriorBandWidth = voxel;
       vo.maxVoxels = options.maxVoxels;
       VoxelizeStats stats;
       field.bindBoundary(voxelizeDomain(*geometry.domain, vo, &stats));
       report.voxelSize = stats.voxelSize;
       report.bandWidth = stats.bandWidth;
+      report.exteriorBandWidth = stats.exteriorBandWidth;
       report.gridVoxels = stats.activeVoxels;
       report.gridBytes = stats.memoryBytes;
     }

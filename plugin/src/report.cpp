@@ -49,7 +49,10 @@ std::string reportToJson(const Report& r) {
   j["boundary"] = boundary;
   j["radius_edge_bound"] = r.radiusEdgeBound;
   j["feature_size"] = {{"used", r.usesFeatureSize}, {"note", r.featureSizeNote}};
-  j["grid"] = {{"needed", r.voxelSize > 0}, {"band_width", r.bandWidth}, {"active_voxels", r.gridVoxels},
+  j["grid"] = {{"needed", r.voxelSize > 0},
+               {"band_width", r.bandWidth},
+               {"exterior_band_width", r.exteriorBandWidth},
+               {"active_voxels", r.gridVoxels},
                {"bytes", r.gridBytes}};
   j["octree"] = {{"depth", g.octreeDepth},
                  {"balance_splits", g.balanceSplits},

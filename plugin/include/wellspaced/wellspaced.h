@@ -76,7 +76,8 @@ struct Report {
   double scale = 1;            ///< beta / alpha when alpha >= beta (lipschitz "scale"), else 1
   double delta = 2;            ///< the sample guarantee 2 + alpha_g, alpha_g = scale * alpha
   double voxelSize = 0;        ///< of the grid actually used; 0 when the formula needs no grid
-  double bandWidth = 0;        ///< half-width of the grid's band (length units)
+  double bandWidth = 0;        ///< half-width of the grid's band inside the domain (length units)
+  double exteriorBandWidth = 0;  ///< ... and outside it (where the formula is read only near the boundary)
   std::uint64_t gridVoxels = 0;
   std::uint64_t gridBytes = 0;
   std::uint64_t seed = 0;

@@ -12,7 +12,9 @@ class BoundaryDistance {
  public:
   virtual ~BoundaryDistance() = default;
   /// Unsigned distance from x to the boundary, clamped to reach(): exact up to the grid's
-  /// discretization error where the true distance is below reach(), reach() beyond.
+  /// discretization error where the true distance is below reach(), reach() beyond. Outside the
+  /// domain a grid may clamp at a smaller distance (VoxelizeOptions::exteriorBandWidth): never
+  /// more than the true distance, so bounds over boxes stay sound.
   /// Thread-safe.
   virtual double distance(const Vec<D>& x) const = 0;
   /// Band half-width in length units: distances at or beyond it read as reach().

@@ -20,13 +20,17 @@ namespace wellspaced {
 
 struct VoxelizeOptions {
   double voxelSize = 0.01;        ///< grid resolution (length units), > 0
-  double bandWidth = 0.03;        ///< half-width of the narrow band (length units) on each side
+  double bandWidth = 0.03;        ///< half-width of the narrow band (length units) inside the domain
+  /// Outside the domain (length units): 0, the same as bandWidth; else at most bandWidth and at
+  /// least the two voxels meshToVolume keeps. Distances read outside beyond it are this width.
+  double exteriorBandWidth = 0;
   std::uint64_t maxVoxels = 400'000'000;  ///< refuse (LimitError) if the estimate exceeds this
 };
 
 struct VoxelizeStats {
   double voxelSize = 0;           ///< resolution actually used
-  double bandWidth = 0;           ///< band half-width actually used (length units)
+  double bandWidth = 0;           ///< band half-width actually used inside (length units)
+  double exteriorBandWidth = 0;   ///< ... and outside
   int bandVoxels = 0;             ///< band half-width in voxels
   std::uint64_t estimatedVoxels = 0;  ///< estimate made before the work
   std::uint64_t activeVoxels = 0; ///< active voxels of the final grid
