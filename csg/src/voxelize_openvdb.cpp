@@ -675,6 +675,10 @@ BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, d
   return mesh;
 }
 
+/// The band of the CSG level sets that give the mesh and the signs: only the voxels at the surface
+/// are read (the signs deeper are those of the flood-filled tiles).
+constexpr float kSignBandVoxels = 3;
+
 /// Euclidean narrow band around the boundary of `domain`, `interiorWidth` voxels deep inside and
 /// `exteriorWidth` outside, whose CSG level set (right signs, distances only near the surface) is
 /// `sdf`. See the file comment.
@@ -710,7 +714,6 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
 // where they jump, and the distance to those by vector propagation (see voxelize.h).
 
 constexpr int kLatticeMargin = 3;           ///< lattice voxels around the domain's box
-constexpr float kSignBandVoxels = 3;        ///< the sign grid needs its band only at the surface
 constexpr float kExteriorBandVoxels = 2;    ///< no estimate outside: the least band meshToVolume keeps
 constexpr double kMedialCos = 0.5;          ///< directions to the closest points > 60 degrees apart
 constexpr double kMedialSeparation = 1.5;   ///< closest points > 1.5 voxels apart
@@ -848,7 +851,7 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
   const openvdb::math::Transform::Ptr xform =
       openvdb::math::Transform::createLinearTransform(double(voxelSize));
 
-  FloatGrid::Ptr combined = nodeLevelSet(domain.root(), voxelSize, halfWidth);
+  FloatGrid::Ptr combined = nodeLevelSet(domain.root(), voxelSize, std::min(halfWidth, kSignBandVoxels));
   closeZeros(*combined);
 
   FloatGrid::Ptr grid;
