@@ -351,25 +351,29 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
       c[i] = std::uint32_t(std::clamp(long(std::floor((x[i] - region.lo[i]) / side(level))), 0L, last));
     return mortonEncode<3>(c);
   };
-  // Each candidate's fine cell, the lists in parallel (a serial part of the boundary pass).
-  std::vector<std::size_t> listStart(lists.size() + 1, 0);
-  for (std::size_t l = 0; l < lists.size(); ++l) listStart[l + 1] = listStart[l] + lists[l].size();
-  std::vector<std::uint64_t> codes;
-  reserveLarge(codes, total);
-  codes.resize(total);
+  // Each list's runs of candidates in one fine cell, the lists in parallel: candidates come in
+  // runs of one cell (a patch is refined depth first), so the runs are sorted and moved, not the
+  // candidates' codes (measured: an array of codes, fresh memory, took a fifth of the surfaces'
+  // filter at 10^6 seeds, and neither it nor a serial pass over it scaled).
+  struct Run {
+    std::uint64_t code = 0;   ///< fine cell
+    std::size_t count = 0;    ///< candidates
+    std::size_t target = 0;   ///< where they go in tile order
+  };
+  std::vector<std::vector<Run>> runs(lists.size());
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t l) {
-      for (std::size_t i = 0; i < lists[l].size(); ++i) codes[listStart[l] + i] = codeAt(lists[l][i].x, fineLevel);
+      for (const Candidate& c : lists[l]) {
+        const std::uint64_t code = codeAt(c.x, fineLevel);
+        if (runs[l].empty() || runs[l].back().code != code) runs[l].push_back({code, 0, 0});
+        ++runs[l].back().count;
+      }
     });
   });
-  // The fine cells that hold candidates, with their counts, in Morton order: candidates come in
-  // runs of one cell (a patch is refined depth first), so the runs are sorted, not the codes
-  // (measured: a fifth of the surfaces' filter at 10^6 seeds, and it did not scale).
+  // The fine cells that hold candidates, with their counts, in Morton order.
   std::vector<std::pair<std::uint64_t, std::size_t>> occupied;
-  for (std::size_t k = 0; k < codes.size(); ++k) {
-    if (occupied.empty() || occupied.back().first != codes[k]) occupied.emplace_back(codes[k], 0);
-    ++occupied.back().second;
-  }
+  for (const auto& list : runs)
+    for (const Run& r : list) occupied.emplace_back(r.code, r.count);
   arena.execute([&] { tbb::parallel_sort(occupied.begin(), occupied.end()); });
   std::size_t distinct = 0;
   for (const auto& run : occupied) {
@@ -409,25 +413,32 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     auto it = std::lower_bound(tiles.begin(), tiles.end(), code, [](const Tile& t, std::uint64_t c) { return t.code < c; });
     return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
   };
-  // Into tile order, each tile's candidates in generation order.
+  // Into tile order, each tile's candidates in generation order: the runs' places in order
+  // (serially), then the moves (the lists in parallel).
   std::vector<Candidate> candidates;
   reserveLarge(candidates, total);
   candidates.resize(total);
   {
     std::vector<std::size_t> next(tiles.size());
     for (std::size_t t = 0; t < tiles.size(); ++t) next[t] = tiles[t].begin;
-    std::size_t k = 0;
     long t = -1;
-    for (auto& list : lists) {
-      for (const Candidate& c : list) {
-        const std::uint64_t code = codes[k++] >> shift;
+    for (auto& list : runs)
+      for (Run& r : list) {
+        const std::uint64_t code = r.code >> shift;
         if (t < 0 || tiles[std::size_t(t)].code != code) t = findTile(code);  // neighbours mostly share a tile
-        candidates[next[std::size_t(t)]++] = c;
+        r.target = next[std::size_t(t)];
+        next[std::size_t(t)] += r.count;
       }
-      std::vector<Candidate>().swap(list);
-    }
   }
-  std::vector<std::uint64_t>().swap(codes);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t l) {
+      std::size_t i = 0;
+      for (const Run& r : runs[l])
+        for (std::size_t k = 0; k < r.count; ++k) candidates[r.target + k] = lists[l][i++];
+      std::vector<Candidate>().swap(lists[l]);
+    });
+  });
+  std::vector<std::vector<Run>>().swap(runs);
   std::vector<std::pair<std::uint64_t, std::uint32_t>> lowerByTile(lower.points.size());
   for (std::uint32_t i = 0; i < lower.points.size(); ++i) lowerByTile[i] = {codeAt(lower.points[i], tileLevel), i};
   std::sort(lowerByTile.begin(), lowerByTile.end());
