@@ -36,6 +36,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <atomic>
@@ -45,7 +46,6 @@
 #include <optional>
 #include <stdexcept>
 #include <tuple>
-#include <unordered_map>
 #include <vector>
 
 #include "wellspaced/errors.h"
@@ -403,15 +403,6 @@ struct Crossing {
   openvdb::Vec3d n;
 };
 
-struct CoordHash {
-  size_t operator()(const openvdb::Coord& c) const {
-    std::uint64_t h = std::uint64_t(std::uint32_t(c[0])) * 0x9E3779B97F4A7C15ull;
-    h ^= std::uint64_t(std::uint32_t(c[1])) * 0xC2B2AE3D27D4EB4Full + (h >> 29);
-    h ^= std::uint64_t(std::uint32_t(c[2])) * 0x165667B19E3779F9ull + (h >> 32);
-    return size_t(h);
-  }
-};
-
 /// Quadratic error function of one cell (coordinates relative to the cell's min corner).
 struct CellQef {
   openvdb::Coord c;
@@ -629,46 +620,59 @@ BoundaryMesh contourBoundary(const CsgDomain<3>& domain, const FloatGrid& sdf, d
   std::vector<Crossing> crossings;
   for (auto& part : found) crossings.insert(crossings.end(), part.begin(), part.end());
   found.clear();
-  // Deterministic mesh whatever the threads did.
-  std::sort(crossings.begin(), crossings.end(), [](const Crossing& x, const Crossing& y) {
+  // Deterministic mesh whatever the threads did (the keys are distinct).
+  tbb::parallel_sort(crossings.begin(), crossings.end(), [](const Crossing& x, const Crossing& y) {
     return x.v < y.v || (x.v == y.v && x.axis < y.axis);
   });
 
-  // 2. The four cells around each edge accumulate its plane; one vertex per cell.
-  std::unordered_map<openvdb::Coord, int, CoordHash> cellIndex;
-  cellIndex.reserve(crossings.size());
-  std::vector<CellQef> cells;
-  std::vector<openvdb::Vec4I> quads(crossings.size());
-  for (size_t e = 0; e < crossings.size(); ++e) {
-    const Crossing& x = crossings[e];
-    const int b = (x.axis + 1) % 3, c = (x.axis + 2) % 3;
-    openvdb::Coord around[4] = {x.v, x.v, x.v, x.v};
-    around[1][b] -= 1;
-    around[2][b] -= 1;
-    around[2][c] -= 1;
-    around[3][c] -= 1;
-    for (int k = 0; k < 4; ++k) {
-      const auto ins = cellIndex.emplace(around[k], int(cells.size()));
-      if (ins.second) {
-        cells.emplace_back();
-        cells.back().c = around[k];
-      }
-      CellQef& q = cells[size_t(ins.first->second)];
-      const openvdb::Vec3d p = x.p - around[k].asVec3d();
-      const double np = x.n.dot(p);
-      for (int i = 0; i < 3; ++i) {
-        q.mass[i] += p[i];
-        q.atb[i] += x.n[i] * np;
-        for (int j = 0; j < 3; ++j) q.ata[i][j] += x.n[i] * x.n[j];
-      }
-      ++q.count;
-      quads[e][k] = openvdb::Index32(ins.first->second);
+  // 2. The four cells around each edge accumulate its plane; one vertex per cell. The cells'
+  // references sorted by (cell, edge): a cell's run sums its edges in their order, the cells in
+  // parallel (measured: a serial hash map of the cells took half the contouring).
+  struct CellRef {
+    openvdb::Coord cell;
+    std::uint32_t edge;
+    std::uint32_t corner;  ///< the cell's place in the edge's quad
+    bool operator<(const CellRef& o) const { return cell < o.cell || (cell == o.cell && edge < o.edge); }
+  };
+  std::vector<CellRef> refs(4 * crossings.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, crossings.size()), [&](const auto& r) {
+    for (size_t e = r.begin(); e != r.end(); ++e) {
+      const Crossing& x = crossings[e];
+      const int b = (x.axis + 1) % 3, c = (x.axis + 2) % 3;
+      openvdb::Coord around[4] = {x.v, x.v, x.v, x.v};
+      around[1][b] -= 1;
+      around[2][b] -= 1;
+      around[2][c] -= 1;
+      around[3][c] -= 1;
+      for (std::uint32_t k = 0; k < 4; ++k) refs[4 * e + k] = {around[k], std::uint32_t(e), k};
     }
-  }
-  cellIndex = {};
-  std::vector<openvdb::Vec3d> points(cells.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, cells.size()), [&](const auto& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) points[i] = solveCell(cells[i]);
+  });
+  tbb::parallel_sort(refs.begin(), refs.end());
+  std::vector<std::size_t> runStart;  // of each cell in refs
+  for (std::size_t i = 0; i < refs.size(); ++i)
+    if (i == 0 || refs[i].cell != refs[i - 1].cell) runStart.push_back(i);
+  runStart.push_back(refs.size());
+  const std::size_t cellCount = runStart.size() - 1;
+  std::vector<openvdb::Vec4I> quads(crossings.size());
+  std::vector<openvdb::Vec3d> points(cellCount);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cellCount), [&](const auto& r) {
+    for (size_t n = r.begin(); n != r.end(); ++n) {
+      CellQef q;
+      q.c = refs[runStart[n]].cell;
+      for (std::size_t i = runStart[n]; i < runStart[n + 1]; ++i) {
+        const Crossing& x = crossings[refs[i].edge];
+        const openvdb::Vec3d p = x.p - q.c.asVec3d();
+        const double np = x.n.dot(p);
+        for (int a = 0; a < 3; ++a) {
+          q.mass[a] += p[a];
+          q.atb[a] += x.n[a] * np;
+          for (int b = 0; b < 3; ++b) q.ata[a][b] += x.n[a] * x.n[b];
+        }
+        ++q.count;
+        quads[refs[i].edge][refs[i].corner] = openvdb::Index32(n);
+      }
+      points[n] = solveCell(q);
+    }
   });
   BoundaryMesh mesh{std::move(points), std::move(quads)};
   mergeFlatQuads(crossings, mesh);
