@@ -300,15 +300,16 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
   // so that an unwritable path is refused at once.
   PositionedPlyWriter file(path, true);
   Generation<D> g = prepareGeneration(scene, geometry, options);
-  // Each worker's rows, written when the next tile does not follow them or they fill a few
-  // MiB: a worker gets runs of consecutive tiles, and a system call per tile (about 300 seeds)
-  // would cost more than the rows.
+  // Each worker's rows, written when the next tile does not follow them or they fill 256 KiB: a
+  // worker gets runs of consecutive tiles, and a system call per tile (about 300 seeds) would
+  // cost more than the rows. The buffer is reserved once and reused: fresh memory costs a page
+  // fault per 4 KiB (measured: 4 MiB batches that grew took 12 ms of the 10^5 cube's 0.11 s).
   struct RowBatch {
     std::uint64_t first = 0;
     std::size_t rows = 0;
     std::vector<char> bytes;
   };
-  constexpr std::size_t kBatchBytes = std::size_t{1} << 22;
+  constexpr std::size_t kBatchBytes = std::size_t{1} << 18;
   tbb::enumerable_thread_specific<RowBatch> batches;
   auto flush = [&](RowBatch& b) {
     if (b.rows > 0) file.writeRows(b.first, b.bytes.data(), b.rows);
@@ -322,6 +323,7 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
     if (b.rows > 0 && (b.first + b.rows != first || b.bytes.size() >= kBatchBytes)) flush(b);
     if (b.rows == 0) b.first = first;
     const std::size_t rowBytes = file.rowBytes(), at = b.bytes.size();
+    if (b.bytes.capacity() == 0) b.bytes.reserve(2 * kBatchBytes);
     b.bytes.resize(at + n * rowBytes);
     for (std::size_t i = 0; i < n; ++i) g.putRow(b.bytes.data() + at + i * rowBytes, first + i, seeds[i]);
     b.rows += n;
