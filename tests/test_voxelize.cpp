@@ -170,7 +170,7 @@ CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V
   EXPECT_NEAR(st.exteriorBandWidth, outerReach, 1e-6 * reach);
   EXPECT_GT(st.activeVoxels, 0u);
   EXPECT_GT(st.memoryBytes, 0u);
-  EXPECT_EQ(st.estimatedVoxels, estimateBandVoxels(dom, voxel, band));
+  EXPECT_EQ(st.estimatedVoxels, estimateBandVoxels(dom, voxel, band, exteriorBand));
 
   std::mt19937_64 rng(seed);
   const AABB<3> region = dom.bounds().expanded(reach + 4 * voxel);
@@ -292,7 +292,9 @@ TEST(Voxelize, ThinExteriorBandKeepsTheInsideExact) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   for (int i = 0; i < 2000; ++i) {
     const V3 x = v3(u(rng), u(rng), u(rng));
-    if (member(root, x, true)) EXPECT_NEAR(a->distance(x), b->distance(x), 1e-3 * voxel) << x[0] << "," << x[1] << "," << x[2];
+    if (member(root, x, true)) {
+      EXPECT_NEAR(a->distance(x), b->distance(x), 1e-3 * voxel) << x[0] << "," << x[1] << "," << x[2];
+    }
   }
   std::printf("thin exterior band: %llu active voxels instead of %llu\n", (unsigned long long)ts.activeVoxels,
               (unsigned long long)ss.activeVoxels);

@@ -20,12 +20,14 @@ const VoxelizeModule& openVdb() {
 
 }  // namespace
 
-std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, double bandWidth) {
+std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, double bandWidth,
+                                 double exteriorBandWidth) {
+  const double outside = exteriorBandWidth > 0 ? std::min(exteriorBandWidth, bandWidth) : bandWidth;
   const double voxel3 = voxelSize * voxelSize * voxelSize;
-  const double band = domain.boundaryMeasureBound() * 2.0 * bandWidth / voxel3;
+  const double band = domain.boundaryMeasureBound() * (bandWidth + outside) / voxel3;
   const AABB<3>& b = domain.bounds();
   if (b.empty()) return 0;
-  const AABB<3> e = b.expanded(bandWidth);
+  const AABB<3> e = b.expanded(outside);
   double cap = 1;
   for (int i = 0; i < 3; ++i) cap *= std::ceil((e.hi[i] - e.lo[i]) / voxelSize) + 1;
   return toCount(std::min(band, cap));

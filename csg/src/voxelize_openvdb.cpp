@@ -829,7 +829,8 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
                                                          const VoxelizeOptions& options,
                                                          VoxelizeStats* stats) {
   validate(options);
-  const std::uint64_t estimate = estimateBandVoxels(domain, options.voxelSize, options.bandWidth);
+  const std::uint64_t estimate =
+      estimateBandVoxels(domain, options.voxelSize, options.bandWidth, options.exteriorBandWidth);
   if (estimate > options.maxVoxels) {
     throw LimitError("the distance grid would need about " + formatCount(double(estimate)) +
                      " voxels (voxel size " + formatLength(options.voxelSize) + ", band " +
@@ -841,16 +842,17 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
   // Every grid uses the same float voxel size (createLevelSetSphere takes a float), hence the
   // same transform; index (i,j,k) is the world point (i,j,k) * voxelSize.
   const float voxelSize = static_cast<float>(options.voxelSize);
-  // Tolerance: 0.1 / 0.02 must give 5, not 6, despite rounding.
-  const double bandRatio = options.bandWidth / options.voxelSize * (1 - 1e-9);
-  if (!(bandRatio < 1e6))
+  // A width in voxels, and the voxels of its band: one more than it covers. Tolerance: 0.1 / 0.02
+  // must give 5, not 6, despite rounding.
+  auto ratio = [&](double width) { return width / options.voxelSize * (1 - 1e-9); };
+  auto voxelsFor = [&](double width) { return std::ceil(ratio(width)) + 1; };
+  if (!(ratio(options.bandWidth) < 1e6))
     throw std::invalid_argument("band width " + formatLength(options.bandWidth) +
                                 " is too many voxels of size " + formatLength(options.voxelSize));
-  const int bandVoxels = static_cast<int>(std::ceil(bandRatio)) + 1;
+  const int bandVoxels = static_cast<int>(voxelsFor(options.bandWidth));
   const float halfWidth = static_cast<float>(bandVoxels);
-  const double exteriorRatio = options.exteriorBandWidth / options.voxelSize * (1 - 1e-9);
   const float exteriorWidth = options.exteriorBandWidth > 0
-                                  ? std::min(halfWidth, static_cast<float>(std::ceil(exteriorRatio)) + 1)
+                                  ? std::min(halfWidth, static_cast<float>(voxelsFor(options.exteriorBandWidth)))
                                   : halfWidth;
   const openvdb::math::Transform::Ptr xform =
       openvdb::math::Transform::createLinearTransform(double(voxelSize));

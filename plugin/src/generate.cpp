@@ -310,7 +310,11 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
     std::vector<char> bytes;
   };
   constexpr std::size_t kBatchBytes = std::size_t{1} << 18;
-  tbb::enumerable_thread_specific<RowBatch> batches;
+  tbb::enumerable_thread_specific<RowBatch> batches([] {
+    RowBatch b;
+    b.bytes.reserve(2 * kBatchBytes);
+    return b;
+  });
   auto flush = [&](RowBatch& b) {
     if (b.rows > 0) file.writeRows(b.first, b.bytes.data(), b.rows);
     b.rows = 0;
@@ -323,7 +327,6 @@ Report generateToFileInMemoryIn(Scene& scene, SceneGeometry<D>& geometry, const 
     if (b.rows > 0 && (b.first + b.rows != first || b.bytes.size() >= kBatchBytes)) flush(b);
     if (b.rows == 0) b.first = first;
     const std::size_t rowBytes = file.rowBytes(), at = b.bytes.size();
-    if (b.bytes.capacity() == 0) b.bytes.reserve(2 * kBatchBytes);
     b.bytes.resize(at + n * rowBytes);
     for (std::size_t i = 0; i < n; ++i) g.putRow(b.bytes.data() + at + i * rowBytes, first + i, seeds[i]);
     b.rows += n;

@@ -38,8 +38,10 @@ struct VoxelizeStats {
 };
 
 /// Estimated number of active voxels of the narrow band (an upper bound: boundary measure of the
-/// primitives times the band's thickness, capped by the expanded bounding box's voxel count).
-std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, double bandWidth);
+/// primitives times the band's thickness inside and outside, capped by the voxel count of the
+/// bounding box expanded by the exterior band). exteriorBandWidth as VoxelizeOptions' (0: bandWidth).
+std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, double bandWidth,
+                                 double exteriorBandWidth = 0);
 
 /// @brief Build the signed-distance grid of the domain.
 /// Primitives are rasterized as level sets, combined with OpenVDB's CSG operations, and the
