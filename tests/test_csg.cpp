@@ -294,6 +294,53 @@ TYPED_TEST(CsgTest, SignedBoundBelowTrueDistance) {
   EXPECT_GT(strict, 0);
 }
 
+TYPED_TEST(CsgTest, ExactInsideOnlyForIntersectionsAndDifferencesOfUnions) {
+  constexpr int D = TypeParam::value;
+  const Vec<D> o = Vec<D>::filled(0), one = Vec<D>::filled(1), half = Vec<D>::filled(0.5);
+  auto boxNode = [&] { return makeBox<D>(o, one); };
+  auto ball = [&] { return makeSphere<D>(half, 0.3); };
+  auto exact = [](CsgNode<D> n) { return CsgDomain<D>(std::move(n)).exactInside(); };
+  EXPECT_TRUE(exact(boxNode()));
+  EXPECT_TRUE(exact(ball()));
+  EXPECT_TRUE(exact(makeOp<D>(CsgOp::Difference, {boxNode(), ball()})));
+  EXPECT_TRUE(exact(makeOp<D>(CsgOp::Intersection, {boxNode(), ball()})));
+  EXPECT_TRUE(exact(makeOp<D>(CsgOp::Difference, {boxNode(), makeOp<D>(CsgOp::Union, {ball(), ball()})})));
+  EXPECT_TRUE(exact(makeOp<D>(CsgOp::Difference, {makeOp<D>(CsgOp::Difference, {boxNode(), ball()}), ball()})));
+  EXPECT_TRUE(exact(makeOp<D>(CsgOp::Union, {makeOp<D>(CsgOp::Difference, {boxNode(), ball()})})));
+  EXPECT_FALSE(exact(makeOp<D>(CsgOp::Union, {boxNode(), ball()})));
+  EXPECT_FALSE(exact(makeOp<D>(CsgOp::Difference, {makeOp<D>(CsgOp::Union, {boxNode(), ball()}), ball()})));
+  EXPECT_FALSE(exact(makeOp<D>(CsgOp::Difference, {boxNode(), makeOp<D>(CsgOp::Difference, {ball(), ball()})})));
+  EXPECT_FALSE(exact(makeOp<D>(CsgOp::Difference, {boxNode(), makeOp<D>(CsgOp::Intersection, {ball(), ball()})})));
+}
+
+TYPED_TEST(CsgTest, ExactInsideMeansTheTrueDistanceInside) {
+  constexpr int D = TypeParam::value;
+  std::mt19937_64 rng(47 + D);
+  // The sampled distance exceeds the true one by less than the samples' spacing h.
+  const double h = D == 2 ? 2e-4 : 8e-3;
+  const int trees = D == 2 ? 120 : 60, points = D == 2 ? 200 : 40;
+  int exactTrees = 0, tested = 0;
+  for (int t = 0; t < trees; ++t) {
+    const CsgNode<D> root = randomTree<D>(rng, 1 + t % 2);
+    const CsgDomain<D> dom(root);
+    if (!dom.exactInside()) continue;
+    const std::vector<Vec<D>> boundary = sampleBoundary(root, h);
+    if (boundary.empty()) continue;
+    ++exactTrees;
+    for (int i = 0, inside = 0; i < 50 * points && inside < points; ++i) {
+      const Vec<D> x = randomPoint<D>(rng, -1.2, 1.2);
+      if (!member(root, x, true)) continue;
+      ++inside;
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& b : boundary) best = std::min(best, squaredNorm(b - x));
+      ASSERT_NEAR(-dom.signedBound(x), std::sqrt(best), h) << "tree " << t;
+      ++tested;
+    }
+  }
+  EXPECT_GT(exactTrees, trees / 8);
+  EXPECT_GT(tested, 100);
+}
+
 TYPED_TEST(CsgTest, ClassifyIsSound) {
   constexpr int D = TypeParam::value;
   std::mt19937_64 rng(53 + D);

@@ -248,6 +248,37 @@ TEST(Voxelize, BoxMinusSphere) {
                            kSamples, 3);
   std::printf("box - sphere voxel %g: %d in band, max error %.3f voxel (%zu boundary samples)\n",
               voxel, r.inBand, r.maxError, truth.size());
+
+  // The thin exterior band, from signedBound (Analytic): within a voxel at random points, and at
+  // the voxels outside never above the distance (the sampled one is above the true distance),
+  // nor below sin(phi / 2) of it at the crease circle (its dihedral angle phi is a right angle:
+  // the sphere's center is on the face), up to the sampling's error.
+  const auto thin = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
+                              kSamples, 4, voxel);
+  const CsgDomain<3> dom(root);
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = band;
+  o.exteriorBandWidth = voxel;
+  VoxelizeStats st;
+  const auto grid = voxelizeDomain(dom, o, &st);
+  EXPECT_EQ(st.method, VoxelizeMethod::Analytic);
+  const double floor = std::sin(0.25 * M_PI) - 0.02;
+  int outside = 0;
+  double lowest = 1;
+  for (int i = -3; i <= 43; ++i)
+    for (int j = -3; j <= 43; ++j)
+      for (int k = 30; k <= 43; ++k) {
+        const V3 x = voxel * v3(i, j, k);
+        const double d = truth.signedDistance(x), g = sampleSignedDistance(*grid, x);
+        if (d < 0.5 * voxel || g >= st.exteriorBandWidth) continue;
+        ++outside;
+        EXPECT_LE(g, d + 1e-6) << x[0] << "," << x[1] << "," << x[2];
+        lowest = std::min(lowest, g / d);
+      }
+  EXPECT_GT(outside, 1000);
+  EXPECT_GE(lowest, floor);
+  std::printf("thin band: max error %.3f voxel; outside, grid / distance >= %.3f\n", thin.maxError, lowest);
 }
 
 TEST(Voxelize, BoxWithEnclosedCavity) {
@@ -267,39 +298,6 @@ TEST(Voxelize, BoxWithEnclosedCavity) {
               r.maxError);
 }
 
-TEST(Voxelize, ThinExteriorBandKeepsTheInsideExact) {
-  // Deep inside, two voxels outside (the cavity is outside: its side gets the thin band or more),
-  // with the interior values of the symmetric band (up to which of two equally close polygons
-  // the band's expansion met first); fewer voxels.
-  const V3 lo = v3(-0.5, -0.5, -0.5), hi = v3(0.5, 0.5, 0.5), c = v3(0.05, -0.03, 0.02);
-  const double rad = 0.3, voxel = 0.025, band = 0.1;
-  const CsgNode<3> root = op(CsgOp::Difference, {box(lo, hi), sphere(c, rad)});
-  auto exact = [&](const V3& x) {
-    const double d = std::min(std::abs(boxDistance(lo, hi, x)), std::abs(sphereDistance(c, rad, x)));
-    return member(root, x, true) ? -d : d;
-  };
-  const auto r = checkGrid(root, exact, voxel, band, kSamples, 14, voxel);
-  EXPECT_GT(r.beyond, 0);
-  const CsgDomain<3> dom(root);
-  VoxelizeOptions symmetric, thin;
-  symmetric.voxelSize = thin.voxelSize = voxel;
-  symmetric.bandWidth = thin.bandWidth = band;
-  thin.exteriorBandWidth = voxel;
-  VoxelizeStats ss, ts;
-  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
-  EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
-  std::mt19937_64 rng(15);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  for (int i = 0; i < 2000; ++i) {
-    const V3 x = v3(u(rng), u(rng), u(rng));
-    if (member(root, x, true)) {
-      EXPECT_NEAR(a->distance(x), b->distance(x), 1e-3 * voxel) << x[0] << "," << x[1] << "," << x[2];
-    }
-  }
-  std::printf("thin exterior band: %llu active voxels instead of %llu\n", (unsigned long long)ts.activeVoxels,
-              (unsigned long long)ss.activeVoxels);
-}
-
 /// Largest |grid - exact| (in voxels) at the voxel centers (no interpolation) within `radius`
 /// voxels of the point c, where the exact distance is within the band.
 double latticeError(const BoundaryDistance<3>& grid, const V3& c, double voxel, int radius,
@@ -315,6 +313,79 @@ double latticeError(const BoundaryDistance<3>& grid, const V3& c, double voxel, 
         worst = std::max(worst, std::abs(sampleSignedDistance(grid, x) - d) / voxel);
       }
   return worst;
+}
+
+TEST(Voxelize, ThinExteriorBandKeepsTheInsideExact) {
+  // A box minus an enclosed sphere, whose signedBound is exact inside: with a thin exterior band
+  // the grid is signedBound at the voxels (Analytic); with the symmetric band, distances to the
+  // mesh. Deep inside, two voxels outside (the cavity is outside: its side gets the thin band or
+  // more); fewer voxels; the same inside up to the mesh's chords of the sphere.
+  const V3 lo = v3(-0.5, -0.5, -0.5), hi = v3(0.5, 0.5, 0.5), c = v3(0.05, -0.03, 0.02);
+  const double rad = 0.3, voxel = 0.025, band = 0.1;
+  const CsgNode<3> root = op(CsgOp::Difference, {box(lo, hi), sphere(c, rad)});
+  auto exact = [&](const V3& x) {
+    const double d = std::min(std::abs(boxDistance(lo, hi, x)), std::abs(sphereDistance(c, rad, x)));
+    return member(root, x, true) ? -d : d;
+  };
+  const auto r = checkGrid(root, exact, voxel, band, kSamples, 14, voxel);
+  EXPECT_GT(r.beyond, 0);
+  const CsgDomain<3> dom(root);
+  ASSERT_TRUE(dom.exactInside());
+  VoxelizeOptions symmetric, thin;
+  symmetric.voxelSize = thin.voxelSize = voxel;
+  symmetric.bandWidth = thin.bandWidth = band;
+  thin.exteriorBandWidth = voxel;
+  VoxelizeStats ss, ts;
+  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
+  EXPECT_EQ(ss.method, VoxelizeMethod::Mesh);
+  EXPECT_EQ(ts.method, VoxelizeMethod::Analytic);
+  EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
+  // At every voxel inside within the band: exact (to float rounding); the mesh's distances are
+  // not as close (its chords of the sphere, and the closest polygons its expansion misses).
+  double analytic = 0, mesh = 0;
+  const int n = int(std::round((hi[0] - lo[0]) / voxel));
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= n; ++k) {
+        const V3 x = lo + voxel * v3(i, j, k);
+        const double d = exact(x);
+        if (d > 0 || d < -(band - voxel)) continue;
+        analytic = std::max(analytic, std::abs(sampleSignedDistance(*b, x) - d) / voxel);
+        mesh = std::max(mesh, std::abs(sampleSignedDistance(*a, x) - d) / voxel);
+      }
+  EXPECT_LT(analytic, 1e-5);
+  EXPECT_LT(mesh, 0.5);
+  std::printf("thin exterior band: %llu active voxels instead of %llu; lattice error %.2g voxel (mesh %.3f)\n",
+              (unsigned long long)ts.activeVoxels, (unsigned long long)ss.activeVoxels, analytic, mesh);
+}
+
+TEST(Voxelize, ThinExteriorBandOfAUnionKeepsTheMesh) {
+  // A union's signedBound is not the distance inside (concave creases): the thin band still
+  // comes from the mesh, with the symmetric band's interior values (up to which of two equally
+  // close polygons the band's expansion met first).
+  const CsgNode<3> root = op(CsgOp::Union, {box(v3(0, 0, 0), v3(0.6, 0.4, 0.5)), sphere(v3(0.6, 0.4, 0.25), 0.22)});
+  const CsgDomain<3> dom(root);
+  ASSERT_FALSE(dom.exactInside());
+  const double voxel = 0.025;
+  VoxelizeOptions symmetric, thin;
+  symmetric.voxelSize = thin.voxelSize = voxel;
+  symmetric.bandWidth = thin.bandWidth = 0.1;
+  thin.exteriorBandWidth = voxel;
+  VoxelizeStats ss, ts;
+  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
+  EXPECT_EQ(ts.method, VoxelizeMethod::Mesh);
+  EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> u(-0.1, 0.9);
+  int inside = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const V3 x = v3(u(rng), u(rng), u(rng));
+    if (member(root, x, true)) {
+      ++inside;
+      EXPECT_NEAR(a->distance(x), b->distance(x), 1e-3 * voxel) << x[0] << "," << x[1] << "," << x[2];
+    }
+  }
+  EXPECT_GT(inside, 200);
 }
 
 TEST(Voxelize, BoxCornersAndEdgesStaySharp) {

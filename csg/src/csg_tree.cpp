@@ -1,5 +1,6 @@
 #include "wellspaced/csg/csg_tree.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace wellspaced {
@@ -51,6 +52,28 @@ AABB<D> nodeBounds(const CsgNode<D>& n) {
   return {};
 }
 
+/// Whether nodeValue is the exact signed distance of the node's set: inside (`inside`) or outside.
+/// Inside an intersection, or a difference A - B, the distance to the complement is the min of
+/// the distances to the complements of the operands (A's) and to the subtrahends B; outside a
+/// union, the min of the distances to the operands. The other cases are bounds only.
+template <int D>
+bool exactOn(const CsgNode<D>& n, bool inside) {
+  if (n.op == CsgOp::Box || n.op == CsgOp::Sphere) return true;
+  if (n.children.empty()) return false;
+  if (n.children.size() == 1) return exactOn(n.children.front(), inside);
+  switch (n.op) {
+    case CsgOp::Union:
+      return !inside && std::all_of(n.children.begin(), n.children.end(), [](const auto& c) { return exactOn(c, false); });
+    case CsgOp::Intersection:
+      return inside && std::all_of(n.children.begin(), n.children.end(), [](const auto& c) { return exactOn(c, true); });
+    case CsgOp::Difference:
+      return inside && exactOn(n.children.front(), true) &&
+             std::all_of(n.children.begin() + 1, n.children.end(), [](const auto& c) { return exactOn(c, false); });
+    default:
+      return false;
+  }
+}
+
 /// A node's value and the primitive it comes from: min and max pass one child's value through.
 struct Decided {
   double value;
@@ -98,6 +121,7 @@ template <int D>
 CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
   collectPrimitives(root_, primitives_);
   bounds_ = nodeBounds(root_);
+  exactInside_ = exactOn(root_, true);
 }
 
 template <int D>

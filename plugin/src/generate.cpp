@@ -68,6 +68,7 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       report.voxelSize = stats.voxelSize;
       report.bandWidth = stats.bandWidth;
       report.exteriorBandWidth = stats.exteriorBandWidth;
+      report.gridMethod = stats.method == VoxelizeMethod::Analytic ? "analytic" : "mesh";
       report.gridVoxels = stats.activeVoxels;
       report.gridBytes = stats.memoryBytes;
     }
@@ -80,6 +81,7 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       field.bindFeatureSize(estimateFeatureSize(*geometry.domain, fo, &stats));
       report.voxelSize = stats.voxelSize;
       report.bandWidth = std::max(report.bandWidth, stats.reach);
+      if (report.gridMethod.empty()) report.gridMethod = "mesh";  // the lattice's closest points
       report.gridVoxels += stats.storedPoints;
       report.gridBytes += stats.memoryBytes;
     }

@@ -52,6 +52,7 @@ std::string reportToJson(const Report& r) {
   j["grid"] = {{"needed", r.voxelSize > 0},
                {"band_width", r.bandWidth},
                {"exterior_band_width", r.exteriorBandWidth},
+               {"method", r.gridMethod},
                {"active_voxels", r.gridVoxels},
                {"bytes", r.gridBytes}};
   j["octree"] = {{"depth", g.octreeDepth},

@@ -57,11 +57,20 @@ class CsgDomain {
   /// Sum of the primitives' surface measures (area in 3D, perimeter in 2D): an upper bound of
   /// the measure of the domain's boundary.
   double boundaryMeasureBound() const;
+  /// Whether signedBound is the exact signed distance inside the domain: -signedBound(x) =
+  /// dist(x, boundary) for every x in it. True when the expression's complement is a union of
+  /// primitives and complements of primitives, where the distances' min is exact: intersections
+  /// and differences of such expressions whose subtrahends are unions of primitives (a box minus
+  /// spheres, the intersection of boxes), since dist(x, A u B) = min(dist(x, A), dist(x, B)).
+  /// Unions in the minuend are not: the distance to the intersection of complements exceeds the
+  /// max of the distances near concave creases.
+  bool exactInside() const { return exactInside_; }
 
  private:
   CsgNode<D> root_;
   std::vector<const CsgNode<D>*> primitives_;
   AABB<D> bounds_;
+  bool exactInside_ = false;
 };
 
 /// Exact signed distance of a single primitive (box or sphere).

@@ -18,11 +18,27 @@
 
 namespace wellspaced {
 
+/// Where the band's distances come from.
+enum class VoxelizeMethod {
+  /// Distances to a dual-contouring mesh of the CSG level set (tools::meshToVolume): Euclidean on
+  /// both sides, for every expression.
+  Mesh,
+  /// signedBound of the CSG at the voxels, when it is exact inside (CsgDomain::exactInside) and
+  /// the exterior band is thin: exact inside (curved parts too); outside a lower bound of the
+  /// distance, exact at faces and at a primitive's own edges and corners, and near an edge that
+  /// the operators make, of dihedral angle phi inside, at least sin(phi / 2) times the distance
+  /// (0.71 at a right angle).
+  Analytic
+};
+
 struct VoxelizeOptions {
   double voxelSize = 0.01;        ///< grid resolution (length units), > 0
   double bandWidth = 0.03;        ///< half-width of the narrow band (length units) inside the domain
-  /// Outside the domain (length units): 0, the same as bandWidth; else at most bandWidth and at
-  /// least the two voxels meshToVolume keeps. Distances read outside beyond it are this width.
+  /// Outside the domain (length units): 0, the same as bandWidth, with Euclidean distances as
+  /// inside. Else at most bandWidth and at least two voxels: the thin band that the trilinear
+  /// stencils of points inside and on the boundary read. Its values are then never more than the
+  /// distance but may be less (VoxelizeMethod::Analytic). Distances read outside beyond it are
+  /// this width.
   double exteriorBandWidth = 0;
   std::uint64_t maxVoxels = 400'000'000;  ///< refuse (LimitError) if the estimate exceeds this
 };
@@ -32,6 +48,7 @@ struct VoxelizeStats {
   double bandWidth = 0;           ///< band half-width actually used inside (length units)
   double exteriorBandWidth = 0;   ///< ... and outside
   int bandVoxels = 0;             ///< band half-width in voxels
+  VoxelizeMethod method = VoxelizeMethod::Mesh;  ///< how the distances were computed
   std::uint64_t estimatedVoxels = 0;  ///< estimate made before the work
   std::uint64_t activeVoxels = 0; ///< active voxels of the final grid
   std::uint64_t memoryBytes = 0;  ///< grid memory
@@ -44,8 +61,10 @@ std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, d
                                  double exteriorBandWidth = 0);
 
 /// @brief Build the signed-distance grid of the domain.
-/// Primitives are rasterized as level sets, combined with OpenVDB's CSG operations, and the
-/// result is rebuilt so that the whole band holds true Euclidean distances to the zero crossing.
+/// With a thin exterior band and an expression whose signedBound is exact inside, the band is
+/// signedBound at the voxels (VoxelizeMethod::Analytic). Otherwise primitives are rasterized as
+/// level sets, combined with OpenVDB's CSG operations, and the result is rebuilt so that the
+/// whole band holds true Euclidean distances to the zero crossing (VoxelizeMethod::Mesh).
 /// @param domain the CSG domain
 /// @param options resolution and band; see VoxelizeOptions
 /// @param[out] stats optional statistics
