@@ -118,6 +118,18 @@ class LocalSeedIndex {
   int maxLevel_ = -1;
 };
 
+/// The conflict of the filter: the seed s and a point p of spacing g are closer than min(g, s.g).
+/// Every test of it goes through here, so that all give the same answer to the bit.
+template <int D>
+[[gnu::always_inline]] inline bool inConflict(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
+  double d2 = 0;
+  for (int a = 0; a < D; ++a) {
+    const double d = s.x[a] - p[a];
+    d2 += d * d;
+  }
+  const double m = s.g < g ? s.g : g;
+  return d2 < m * m;
+}
 
 /// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its
 /// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k
@@ -370,15 +382,7 @@ class TileSeedGrid {
     }
     return false;
   }
-  static bool closer(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
-    double d2 = 0;
-    for (int a = 0; a < D; ++a) {
-      const double d = s.x[a] - p[a];
-      d2 += d * d;
-    }
-    const double m = s.g < g ? s.g : g;
-    return d2 < m * m;
-  }
+  static bool closer(const SpacedPoint<D>& s, const Vec<D>& p, double g) { return inConflict(s, p, g); }
   bool cellConflicts(const Cell& cell, const Vec<D>& p, double g) const {
     // The first seed's slot is tested even when empty (g = 0 never conflicts): most cells hold
     // none or one, and a branch on that would be mispredicted half of the time.

@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -171,6 +172,12 @@ struct FilterScratch {
   std::vector<SpacedPoint<D>> ordered;  ///< drawn, in priority order
   std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
   std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds, then kept in the pool
+  // Lattice tiles (see TileFilter::filterLattice):
+  std::vector<std::uint32_t> cellOf;          ///< the stratified cell of drawn[i]
+  std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
+  std::vector<std::uint8_t> live;             ///< per cell: 1 while it holds a candidate no seed conflicts with
+  std::array<std::vector<double>, D> cellPoint;  ///< per cell: its candidate's coordinates
+  std::vector<std::uint32_t> latticeOffsets;  ///< per stratified cell of a leaf: its offset from the leaf's first
   TileSeedGrid<D> seeds;
   SeedPool<D> pool;                     ///< in memory: the seeds of the worker's tiles, until the merge
 };
@@ -240,8 +247,14 @@ class TileFilter {
     // A constant field has tight bounds: then no candidate needs field.value().
     const double constantG = g.lo == g.hi ? scale_ * g.lo : 0;
     scratch.seeds.reset(gTop);
-    drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, scratch);
+    const std::optional<Lattice> lattice = constantG > 0 ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
+                                                         : std::nullopt;
+    drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
+    if (lattice) {
+      filterLattice(tile, *lattice, tileBox.expanded(gTop), seedsOf, scratch, work, t0);
+      return work;
+    }
     orderCandidates(scratch);
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
@@ -267,11 +280,151 @@ class TileFilter {
   }
 
  private:
+  /// A tile of one g whose leaves are all of one level: its stratified cells form a lattice of
+  /// side^D cells, one candidate at most in each.
+  struct Lattice {
+    Vec<D> lo;            ///< the tile's lower corner
+    double inverseCell;   ///< 1 / the cells' side
+    int side;             ///< cells per axis
+    int leafLevel;
+    ICoord<D> firstLeaf;  ///< the tile's first leaf coordinates at leafLevel
+    double g;             ///< the tile's spacing
+    int reach;            ///< reachOf(g)
+  };
+  /// The scans' limit: (2 R + 1)^D cells. At L = 2 the leaves of a tile of one g give R = 2.
+  static constexpr int kMaxLatticeReach = 3;
+
+  /// A candidate k cells away along an axis is more than (k - 1) cells away, so none beyond
+  /// R = floor(m / cell) + 1 cells is closer than m (a millionth of a cell of slack for the
+  /// rounding of a point's cell).
+  static int reachOf(double m, const Lattice& l) { return int(m * l.inverseCell + 1e-6) + 1; }
+
+  /// The tile's lattice when all its leaves have one level (g is constant over it); nullopt else.
+  /// Lays out scratch's cells for it.
+  std::optional<Lattice> latticeOf(const Tile& tile, const BalancedOctree<D>& tree, const ICoord<D>& tc,
+                                   const AABB<D>& tileBox, double g, FilterScratch<D>& scratch) const {
+    const auto& leaves = tree.leaves();
+    const int level = int(leaves[tile.leafBegin].level);
+    for (std::size_t li = tile.leafBegin + 1; li < tile.leafEnd; ++li)
+      if (int(leaves[li].level) != level) return std::nullopt;
+    Lattice l;
+    l.lo = tileBox.lo;
+    l.leafLevel = level;
+    const int leavesPerAxis = 1 << (level - tileLevel_);
+    l.side = leavesPerAxis * oversampling_;
+    l.inverseCell = double(l.side) / (tileBox.hi[0] - tileBox.lo[0]);
+    for (int k = 0; k < D; ++k) l.firstLeaf[k] = tc[k] * std::uint32_t(leavesPerAxis);
+    l.g = g;
+    l.reach = reachOf(g, l);
+    // Leaves much smaller than g (refined for another reason) would make every scan long.
+    if (l.reach > kMaxLatticeReach) return std::nullopt;
+    std::size_t cells = 1;
+    for (int k = 0; k < D; ++k) cells *= std::size_t(l.side);
+    scratch.live.assign(cells, 0);
+    for (auto& coordinate : scratch.cellPoint) coordinate.resize(cells);
+    scratch.latticeOffsets.resize(std::size_t(cellsPerLeaf_));
+    for (int j = 0; j < cellsPerLeaf_; ++j) {
+      std::uint32_t offset = 0;
+      for (int k = D - 1, rest = j; k >= 0; --k) {
+        int step = 1;
+        for (int a = 0; a < k; ++a) step *= oversampling_;
+        offset = offset * std::uint32_t(l.side) + std::uint32_t((rest / step) % oversampling_);
+      }
+      scratch.latticeOffsets[std::size_t(j)] = offset;
+    }
+    return l;
+  }
+
+  /// The first cell of a leaf of the lattice's level, as an index into scratch.liveCandidate.
+  std::uint32_t leafCell(const Lattice& l, const OctreeLeaf& leaf) const {
+    const ICoord<D> c = mortonDecode<D>(leaf.code >> (D * (kMaxTreeLevel - l.leafLevel)));
+    std::uint32_t index = 0;
+    for (int k = D - 1; k >= 0; --k)
+      index = index * std::uint32_t(l.side) + (c[k] - l.firstLeaf[k]) * std::uint32_t(oversampling_);
+    return index;
+  }
+
+  /// @brief The greedy selection of a lattice tile, without a seed grid: each seed, fixed, of a
+  /// neighbour or accepted, strikes out the candidates it conflicts with in the cells within its
+  /// reach, and a candidate still live when its turn comes is accepted. The same predicate
+  /// (inConflict) in the same order as the seed grid's queries: the same seeds, to the bit. A
+  /// seed costs a scan of (2R + 1)^D cells (R = 2 at L = 2) instead of a query per candidate
+  /// (about 13 per seed), most of which find a conflict only after several cells.
+  template <class SeedsOf>
+  void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& halo, const SeedsOf& seedsOf,
+                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
+    orderCandidateIndices(scratch);
+    auto t1 = std::chrono::steady_clock::now();
+    work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
+
+    gatherHalo(tile, halo, seedsOf, scratch.halo);
+    for (const SpacedPoint<D>& s : scratch.halo) strikeOut(s, lattice, scratch);
+    work.haloSeeds = scratch.halo.size();
+    auto t2 = std::chrono::steady_clock::now();
+    work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
+
+    scratch.accepted.clear();
+    for (const std::uint32_t i : scratch.order) {
+      if (!scratch.live[scratch.cellOf[i]]) continue;
+      scratch.accepted.push_back(scratch.drawn[i]);
+      strikeOut(scratch.drawn[i], lattice, scratch);
+    }
+    work.secondsSelect = secondsSince(t2);
+  }
+
+  /// Strike out the live candidates that conflict with seed s: the cells within reachOf(m) of
+  /// s's, m = min(g, s.g), by rows along axis 0, without branches within a row (whether a cell
+  /// holds a conflict is unpredictable); rows whose cells all lie m or more from s skipped.
+  static void strikeOut(const SpacedPoint<D>& s, const Lattice& l, FilterScratch<D>& scratch) {
+    const double m = s.g < l.g ? s.g : l.g;
+    const int reach = reachOf(m, l);
+    const double cell = 1 / l.inverseCell;
+    std::array<int, D> lo, hi;
+    // Per axis, the squared distance from s to each cell's slab (widened by a millionth of a cell).
+    std::array<std::array<double, 2 * kMaxLatticeReach + 1>, D> gap2;
+    for (int k = 0; k < D; ++k) {
+      const double t = (s.x[k] - l.lo[k]) * l.inverseCell;
+      const int c = int(std::floor(t));
+      lo[k] = std::max(0, c - reach);
+      hi[k] = std::min(l.side - 1, c + reach);
+      if (lo[k] > hi[k]) return;
+      for (int i = lo[k]; i <= hi[k]; ++i) {
+        const double gap = std::max({0.0, double(i) - t, t - double(i + 1)}) - 1e-6;
+        gap2[k][std::size_t(i - lo[k])] = gap > 0 ? gap * gap * cell * cell : 0;
+      }
+    }
+    const double m2 = m * m;
+    std::uint8_t* live = scratch.live.data();
+    std::array<const double*, D> point;
+    for (int k = 0; k < D; ++k) point[k] = scratch.cellPoint[k].data();
+    std::array<int, D> c = lo;
+    while (true) {
+      double rowGap2 = 0;
+      std::size_t row = 0;
+      for (int k = D - 1; k >= 1; --k) {
+        rowGap2 += gap2[k][std::size_t(c[k] - lo[k])];
+        row = row * std::size_t(l.side) + std::size_t(c[k]);
+      }
+      row *= std::size_t(l.side);
+      if (rowGap2 < m2) {
+        for (std::size_t i = row + std::size_t(lo[0]), end = row + std::size_t(hi[0]); i <= end; ++i) {
+          Vec<D> p;
+          for (int k = 0; k < D; ++k) p[k] = point[k][i];
+          live[i] &= std::uint8_t(!inConflict(s, p, l.g));
+        }
+      }
+      int k = 1;
+      for (; k < D && c[k] == hi[k]; ++k) c[k] = lo[k];
+      if (k >= D) return;
+      ++c[k];
+    }
+  }
+
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
   /// leaf's box is announced to the seed grid with the range of g of its candidates. Counts the
   /// candidates per priority bucket on the way (about one bucket per candidate).
   void drawCandidates(const Tile& tile, const BalancedOctree<D>& tree, double constantG, double gTop, double gLow,
-                      FilterScratch<D>& scratch) const {
+                      const Lattice* lattice, FilterScratch<D>& scratch) const {
     // Graded tiles: the priority is the key of kSpacingOrder, quantized to kPriorityBits over its
     // range in the tile.
     const double order = constantG == 0 ? kSpacingOrder : 0;
@@ -281,6 +434,7 @@ class TileFilter {
     const std::size_t most = (tile.leafEnd - tile.leafBegin) * std::size_t(cellsPerLeaf_);
     scratch.drawn.resize(most);
     scratch.priority.resize(most);
+    if (lattice) scratch.cellOf.resize(most);
     scratch.bucketBits = 1;
     while (scratch.bucketBits < kPriorityBits && (std::size_t{1} << scratch.bucketBits) < most) ++scratch.bucketBits;
     const int shift = kPriorityBits - scratch.bucketBits;
@@ -306,6 +460,7 @@ class TileFilter {
         if (b.lo == b.hi) leafG = scale_ * b.lo;
       }
       const std::size_t first = n;
+      const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf) : 0;
       double gLo = leafG, gHi = leafG;
       for (int j = 0; j < cellsPerLeaf_; ++j) {
         // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
@@ -329,13 +484,20 @@ class TileFilter {
         }
         scratch.drawn[n] = {x, gx};
         scratch.priority[n] = priority;
+        if (lattice) {
+          const std::uint32_t cell = firstCell + scratch.latticeOffsets[std::size_t(j)];
+          scratch.cellOf[n] = cell;
+          scratch.live[cell] = 1;
+          for (int k = 0; k < D; ++k) scratch.cellPoint[k][cell] = x[k];
+        }
         ++count[priority >> shift];
         ++n;
       }
-      if (n > first) scratch.seeds.announce(box, gLo, gHi, n - first);
+      if (n > first && !lattice) scratch.seeds.announce(box, gLo, gHi, n - first);
     }
     scratch.drawn.resize(n);
     scratch.priority.resize(n);
+    if (lattice) scratch.cellOf.resize(n);
   }
 
   /// The candidates in priority order: a counting sort on the priorities, ties in generation
@@ -347,6 +509,16 @@ class TileFilter {
     const std::size_t n = scratch.drawn.size();
     scratch.ordered.resize(n);
     for (std::size_t i = 0; i < n; ++i) scratch.ordered[start[scratch.priority[i] >> shift]++] = scratch.drawn[i];
+  }
+
+  /// orderCandidates' order as indices into scratch.drawn.
+  static void orderCandidateIndices(FilterScratch<D>& scratch) {
+    auto& start = scratch.bucketStart;
+    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    const int shift = kPriorityBits - scratch.bucketBits;
+    const std::size_t n = scratch.drawn.size();
+    scratch.order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) scratch.order[start[scratch.priority[i] >> shift]++] = std::uint32_t(i);
   }
 
   /// The fixed seeds of the tile and its neighbours, and the seeds of its neighbours of lower
