@@ -154,6 +154,20 @@ struct Candidate {
   std::uint32_t priority = 0;  ///< hashed; ties go to the earlier generated
 };
 
+/// Candidates in generation order, held elsewhere.
+struct CandidateSpan {
+  const Candidate* data = nullptr;
+  std::size_t size = 0;
+  const Candidate* begin() const { return data; }
+  const Candidate* end() const { return data + size; }
+};
+
+/// The candidates in generation order (spans) and the buffers that hold them.
+struct GeneratedCandidates {
+  std::vector<CandidateSpan> spans;
+  std::vector<std::vector<Candidate>> buffers;
+};
+
 /// A cell whose subtree one task refines.
 struct Task {
   std::uint32_t patch;
@@ -187,7 +201,12 @@ class PatchSampler {
         cell.clear = true;
       }
     }
-    const double gLow = scale_ * field_.bounds(image.box).lo;
+    const Interval bounds = field_.bounds(image.box);
+    const double gLow = scale_ * bounds.lo;
+    if (!tasks && cell.clear && !patch.sphere && bounds.lo == bounds.hi) {
+      refineUniform(patch, cell, gLow, out);
+      return;
+    }
     const double target = cell.clear ? gLow : gLow / options_.creaseRefinement;
     if (image.diameter > target) {
       if (cell.depth < options_.maxDepth) {
@@ -206,12 +225,7 @@ class PatchSampler {
       }
       ++unresolved_;
     }
-    ++cells_;
-    // The estimate can miss strong grading: refuse once the shared count passes the limit.
-    if (++unflushed_ == kFlush) {
-      unflushed_ = 0;
-      if ((cellsSoFar_ += kFlush) > options_.maxCells) throw refusal(options_, estimatedCells_);
-    }
+    countCell();
     const double s = cell.s0 + unitInterval(mix64(cell.hash ^ 3)) * (cell.s1 - cell.s0);
     const double t = cell.t0 + unitInterval(mix64(cell.hash ^ 4)) * (cell.t1 - cell.t0);
     if (!cell.clear && !onBoundary(patch, s, t)) return;
@@ -221,6 +235,34 @@ class PatchSampler {
   std::uint64_t cells() const { return cells_; }
   std::uint64_t unresolved() const { return unresolved_; }
 
+  /// refine() below a clear cell of a box face over which g is the constant g: the same
+  /// bisections, hashes and candidates, from the cells' extents alone (an affine image's
+  /// diameter), with none of the per-cell tests (classification, bounds, boundary) that cannot
+  /// change there (measured: the refinement of the 10^6-seed cube's faces 53 -> 43 ms).
+  void refineUniform(const Patch& patch, const Cell& cell, double g, std::vector<Candidate>& out) {
+    const double diameter = std::hypot((cell.s1 - cell.s0) * patch.uLength(), (cell.t1 - cell.t0) * patch.vLength());
+    if (diameter > g) {
+      if (cell.depth < options_.maxDepth) {
+        Cell a = cell, b = cell;
+        a.depth = b.depth = cell.depth + 1;
+        a.hash = mix64(cell.hash ^ 1);
+        b.hash = mix64(cell.hash ^ 2);
+        if ((cell.s1 - cell.s0) * patch.uLength() >= (cell.t1 - cell.t0) * patch.vLength())
+          a.s1 = b.s0 = 0.5 * (cell.s0 + cell.s1);
+        else
+          a.t1 = b.t0 = 0.5 * (cell.t0 + cell.t1);
+        refineUniform(patch, a, g, out);
+        refineUniform(patch, b, g, out);
+        return;
+      }
+      ++unresolved_;
+    }
+    countCell();
+    const double s = cell.s0 + unitInterval(mix64(cell.hash ^ 3)) * (cell.s1 - cell.s0);
+    const double t = cell.t0 + unitInterval(mix64(cell.hash ^ 4)) * (cell.t1 - cell.t0);
+    out.push_back({patch.point(s, t), g, std::uint32_t(patch.index), std::uint32_t(mix64(cell.hash ^ 0x9e37) >> 32)});
+  }
+
   static LimitError refusal(const SurfaceSamplingOptions& options, double estimatedCells) {
     return LimitError("the surfaces need more than the limit of " + formatCount(double(options.maxCells)) +
                       " cells (estimated " + formatCount(estimatedCells) + "); coarsen the spacing or raise the limit");
@@ -228,6 +270,15 @@ class PatchSampler {
 
  private:
   static constexpr std::uint64_t kFlush = 1024;  ///< cells counted locally between updates of the shared count
+
+  void countCell() {
+    ++cells_;
+    // The estimate can miss strong grading: refuse once the shared count passes the limit.
+    if (++unflushed_ == kFlush) {
+      unflushed_ = 0;
+      if ((cellsSoFar_ += kFlush) > options_.maxCells) throw refusal(options_, estimatedCells_);
+    }
+  }
 
   /// Whether every other primitive's membership is the same at all points of the box; the own
   /// primitive's is too on either side of its surface, so whether a point of the patch in the
@@ -321,10 +372,11 @@ constexpr std::size_t kMinTiles = 64;
 /// `lower` placed first, for the order (colour, tile, priority, generation). Tiles are cubes of side
 /// >= the largest g: tiles of the same parity class (of 8 colours) are a side apart, so they cannot
 /// conflict and each colour is filtered in parallel, each tile against the seeds of its finished
-/// neighbours: the same for any thread count. The lists are emptied.
-void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSeeds<3>& lower, const AABB<3>& bounds,
+/// neighbours: the same for any thread count. The candidates' buffers are freed once copied.
+void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lower, const AABB<3>& bounds,
                       const std::vector<Patch>& patches, const SurfaceSamplingOptions& options, tbb::task_arena& arena,
                       SurfaceSeeds& out) {
+  const std::vector<CandidateSpan>& lists = generated.spans;
   // The tiles' cube must hold every point (codes clamp at its border).
   AABB<3> region = bounds;
   double gMax = 0;
@@ -334,7 +386,7 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
   }
   std::size_t total = 0;
   for (const auto& list : lists) {
-    total += list.size();
+    total += list.size;
     for (const Candidate& c : list) {
       region.extend(c.x);
       gMax = std::max(gMax, c.g);
@@ -434,11 +486,11 @@ void filterCandidates(std::vector<std::vector<Candidate>>& lists, const FixedSee
     tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t l) {
       std::size_t i = 0;
       for (const Run& r : runs[l])
-        for (std::size_t k = 0; k < r.count; ++k) candidates[r.target + k] = lists[l][i++];
-      std::vector<Candidate>().swap(lists[l]);
+        for (std::size_t k = 0; k < r.count; ++k) candidates[r.target + k] = lists[l].data[i++];
     });
   });
   std::vector<std::vector<Run>>().swap(runs);
+  generated = GeneratedCandidates{};
   std::vector<std::pair<std::uint64_t, std::uint32_t>> lowerByTile(lower.points.size());
   for (std::uint32_t i = 0; i < lower.points.size(); ++i) lowerByTile[i] = {codeAt(lower.points[i], tileLevel), i};
   std::sort(lowerByTile.begin(), lowerByTile.end());
@@ -537,25 +589,37 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
   std::atomic<std::uint64_t> cellsSoFar{0};
   const std::uint64_t seedHash = mix64(options.seed ^ 0x5ca1ab1e);
   std::vector<Task> tasks;
-  // The candidates in generation order: the cells refined here, then those of each task.
-  std::vector<std::vector<Candidate>> lists(1);
+  // The candidates in generation order: the cells refined here, then those of each task. The
+  // tasks append to their worker's buffer, reserved once on huge pages for 4 times the estimate
+  // (about half the cells on a cube; what is not touched costs no memory). Measured on the
+  // 10^6-seed cube, min of 7 interleaved: a vector per task, 6100 page faults and 0.095 s for the
+  // boundary pass; the buffers, 5300 and 0.079 s.
+  std::vector<Candidate> topCandidates;
   {
     PatchSampler top(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
     for (const Patch& patch : patches) {
       Cell root;
       root.hash = mix64(seedHash ^ mix64(patch.key));
-      top.refine(patch, root, lists[0], &tasks, kTaskDepth);
+      top.refine(patch, root, topCandidates, &tasks, kTaskDepth);
     }
     out.cells += top.cells();
     out.unresolvedCells += top.unresolved();
   }
-  lists.resize(1 + tasks.size());
   std::vector<std::uint64_t> cells(tasks.size()), unresolved(tasks.size());
+  std::vector<std::pair<const std::vector<Candidate>*, std::size_t>> taskStart(tasks.size());  // buffer, offset
+  std::vector<std::size_t> taskCount(tasks.size());
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  tbb::enumerable_thread_specific<std::vector<Candidate>> buffers;
+  const std::size_t perWorker = std::size_t(4 * out.estimatedCells / double(arena.max_concurrency())) + 1024;
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t k) {
+      std::vector<Candidate>& buffer = buffers.local();
+      if (buffer.capacity() == 0) reserveLarge(buffer, perWorker);
+      const std::size_t start = buffer.size();
       PatchSampler sampler(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
-      sampler.refine(patches[tasks[k].patch], tasks[k].cell, lists[1 + k], nullptr, 0);
+      sampler.refine(patches[tasks[k].patch], tasks[k].cell, buffer, nullptr, 0);
+      taskStart[k] = {&buffer, start};
+      taskCount[k] = buffer.size() - start;
       cells[k] = sampler.cells();
       unresolved[k] = sampler.unresolved();
     });
@@ -565,12 +629,20 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
     out.unresolvedCells += unresolved[k];
   }
   if (out.cells > options.maxCells) throw PatchSampler::refusal(options, out.estimatedCells);
-  for (const auto& list : lists) out.candidates += list.size();
+  // The buffers are final now: the spans can point into them.
+  GeneratedCandidates generated;
+  generated.spans.resize(1 + tasks.size());
+  generated.spans[0] = {topCandidates.data(), topCandidates.size()};
+  for (std::size_t k = 0; k < tasks.size(); ++k)
+    generated.spans[1 + k] = {taskStart[k].first->data() + taskStart[k].second, taskCount[k]};
+  for (const auto& span : generated.spans) out.candidates += span.size;
+  generated.buffers.push_back(std::move(topCandidates));
+  for (std::vector<Candidate>& buffer : buffers) generated.buffers.push_back(std::move(buffer));
   out.secondsRefine = secondsSince(t0);
 
   // 2. The filter.
   t0 = std::chrono::steady_clock::now();
-  filterCandidates(lists, lower, bounds, patches, options, arena, out);
+  filterCandidates(std::move(generated), lower, bounds, patches, options, arena, out);
   out.secondsFilter = secondsSince(t0);
   return out;
 }

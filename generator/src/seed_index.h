@@ -118,17 +118,25 @@ class LocalSeedIndex {
   int maxLevel_ = -1;
 };
 
-/// The conflict of the filter: the seed s and a point p of spacing g are closer than min(g, s.g).
-/// Every test of it goes through here, so that all give the same answer to the bit.
+/// The conflict of the filter: the seed s and a point p of spacing g are closer than min(g, s.g),
+/// i.e. conflictDistance2(s.x, p) < conflictRadius2(s.g, g). Every test of it is made of these
+/// two, so that all give the same answer to the bit.
 template <int D>
-[[gnu::always_inline]] inline bool inConflict(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
+[[gnu::always_inline]] inline double conflictDistance2(const Vec<D>& seed, const Vec<D>& p) {
   double d2 = 0;
   for (int a = 0; a < D; ++a) {
-    const double d = s.x[a] - p[a];
+    const double d = seed[a] - p[a];
     d2 += d * d;
   }
-  const double m = s.g < g ? s.g : g;
-  return d2 < m * m;
+  return d2;
+}
+[[gnu::always_inline]] inline double conflictRadius2(double seedG, double g) {
+  const double m = seedG < g ? seedG : g;
+  return m * m;
+}
+template <int D>
+[[gnu::always_inline]] inline bool inConflict(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
+  return conflictDistance2(s.x, p) < conflictRadius2(s.g, g);
 }
 
 /// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its

@@ -376,7 +376,7 @@ class TileFilter {
   /// s's, m = min(g, s.g), by rows along axis 0, without branches within a row (whether a cell
   /// holds a conflict is unpredictable); rows whose cells all lie m or more from s skipped.
   static void strikeOut(const SpacedPoint<D>& s, const Lattice& l, FilterScratch<D>& scratch) {
-    const double m = s.g < l.g ? s.g : l.g;
+    const double m2 = conflictRadius2(s.g, l.g), m = std::min(s.g, l.g);
     const int reach = reachOf(m, l);
     const double cell = 1 / l.inverseCell;
     std::array<int, D> lo, hi;
@@ -393,7 +393,6 @@ class TileFilter {
         gap2[k][std::size_t(i - lo[k])] = gap > 0 ? gap * gap * cell * cell : 0;
       }
     }
-    const double m2 = m * m;
     std::uint8_t* live = scratch.live.data();
     std::array<const double*, D> point;
     for (int k = 0; k < D; ++k) point[k] = scratch.cellPoint[k].data();
@@ -410,7 +409,7 @@ class TileFilter {
         for (std::size_t i = row + std::size_t(lo[0]), end = row + std::size_t(hi[0]); i <= end; ++i) {
           Vec<D> p;
           for (int k = 0; k < D; ++k) p[k] = point[k][i];
-          live[i] &= std::uint8_t(!inConflict(s, p, l.g));
+          live[i] &= std::uint8_t(!(conflictDistance2(s.x, p) < m2));
         }
       }
       int k = 1;
