@@ -4,6 +4,7 @@
 ///        greedy selection of one tile (TileFilter), and the choice of the tile level.
 #pragma once
 
+#include <emmintrin.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -396,6 +397,8 @@ class TileFilter {
     std::uint8_t* live = scratch.live.data();
     std::array<const double*, D> point;
     for (int k = 0; k < D; ++k) point[k] = scratch.cellPoint[k].data();
+    [[maybe_unused]] const __m128d sx = _mm_set1_pd(s.x[0]), sy = _mm_set1_pd(s.x[D > 1 ? 1 : 0]),
+                                   sz = _mm_set1_pd(s.x[D > 2 ? 2 : 0]), radius2 = _mm_set1_pd(m2);
     std::array<int, D> c = lo;
     while (true) {
       double rowGap2 = 0;
@@ -406,7 +409,22 @@ class TileFilter {
       }
       row *= std::size_t(l.side);
       if (rowGap2 < m2) {
-        for (std::size_t i = row + std::size_t(lo[0]), end = row + std::size_t(hi[0]); i <= end; ++i) {
+        std::size_t i = row + std::size_t(lo[0]);
+        const std::size_t end = row + std::size_t(hi[0]) + 1;
+        if constexpr (D == 3) {
+          // Two cells at a time (SSE2, part of x86-64): conflictDistance2's operations in its
+          // order, lane by lane, so the same bits.
+          for (; i + 2 <= end; i += 2) {
+            const __m128d dx = _mm_sub_pd(sx, _mm_loadu_pd(point[0] + i));
+            const __m128d dy = _mm_sub_pd(sy, _mm_loadu_pd(point[1] + i));
+            const __m128d dz = _mm_sub_pd(sz, _mm_loadu_pd(point[2] + i));
+            const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+            const int near = _mm_movemask_pd(_mm_cmplt_pd(d2, radius2));
+            live[i] &= std::uint8_t(~near & 1);
+            live[i + 1] &= std::uint8_t((~near >> 1) & 1);
+          }
+        }
+        for (; i < end; ++i) {
           Vec<D> p;
           for (int k = 0; k < D; ++k) p[k] = point[k][i];
           live[i] &= std::uint8_t(!(conflictDistance2(s.x, p) < m2));
