@@ -661,6 +661,41 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
   EXPECT_GE(manyBlocks, 6u) << "too few scenes cut into many blocks";
 }
 
+/// Random scenes, with constant spacing and with the random formulas (whose constant parts have
+/// lattice tiles too), selected through the lattices and through the seed grid alone: the same
+/// seeds to the bit.
+template <int D>
+void compareLatticeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) {
+  std::uint64_t latticeTiles = 0, otherTiles = 0;
+  for (std::uint64_t s = firstSeed; s < firstSeed + 12; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    std::mt19937_64 rng(s);
+    const CsgDomain<D> domain(randomDomain<D>(rng));
+    const FieldPtr<D> constant = makeConstantField<D>(cap * (0.5 + 0.01 * double(s % 7)));
+    const FieldPtr<D> graded = randomSpacing<D>(rng, cap);
+    for (const SpacingField<D>* field : {constant.get(), graded.get()}) {
+      const double alpha = boundLipschitz(*field, domain.bounds()).alpha;
+      const double scale = alpha >= 0.4 ? 0.4 / alpha : 1;
+      PointGenerationOptions o;
+      o.seed = 11 + s;
+      o.threads = 2;
+      const PointGenerationResult<D> lattice = generateWellSpacedPoints(domain, *field, scale, o);
+      o.latticeSelection = false;
+      const PointGenerationResult<D> grid = generateWellSpacedPoints(domain, *field, scale, o);
+      EXPECT_EQ(grid.stats.latticeTiles, 0u);
+      latticeTiles += lattice.stats.latticeTiles;
+      otherTiles += lattice.stats.tiles - lattice.stats.latticeTiles;
+      expectSameGeneration(grid, lattice);
+    }
+  }
+  EXPECT_GT(latticeTiles, 100u);
+  EXPECT_GT(otherTiles, 100u);
+}
+
+TEST(Generator, LatticeSelectionGivesTheSeedGridsSeeds3D) { compareLatticeSelectionOnRandomScenes<3>(90, 0.06); }
+
+TEST(Generator, LatticeSelectionGivesTheSeedGridsSeeds2D) { compareLatticeSelectionOnRandomScenes<2>(120, 0.015); }
+
 TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes3D) { compareStreamedOnRandomScenes<3>(40, 0.07); }
 
 TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes2D) { compareStreamedOnRandomScenes<2>(60, 0.02); }

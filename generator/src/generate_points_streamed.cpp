@@ -331,7 +331,8 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
       blocks.push_back(merged);
   }
   stats.blocks = blocks.size();
-  const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level);
+  const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level,
+                             options.latticeSelection);
   BlockStream<D> stream(builder, filter, plan.level, blocks, options.threads, sink, stats);
   stream.run(options.progress);
   return stats;

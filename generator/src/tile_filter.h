@@ -107,6 +107,7 @@ class SeedPool {
 
 /// What filtering one tile found and cost (thread seconds).
 struct TileWork {
+  bool lattice = false;  ///< selected through the lattice of its cells
   std::uint64_t candidates = 0;
   std::uint64_t haloSeeds = 0;
   double secondsCandidates = 0;
@@ -155,6 +156,7 @@ inline OctreeOptions treeOptionsOf(const PointGenerationOptions& options) {
 
 /// Add a tile's counts and thread seconds to the generation's.
 inline void addTileWork(PointGenerationStats& stats, const TileWork& w) {
+  stats.latticeTiles += w.lattice;
   stats.candidates += w.candidates;
   stats.haloSeeds += w.haloSeeds;
   stats.cpuSecondsCandidates += w.secondsCandidates;
@@ -190,11 +192,12 @@ template <int D>
 class TileFilter {
  public:
   /// @param tileLevel the tree level of the tiles (see chooseTileLevel)
+  /// @param latticeSelection whether tiles of one g and one leaf level use filterLattice
   TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
-             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel)
+             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool latticeSelection)
       : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
         rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
-        tileLevel_(tileLevel) {
+        tileLevel_(tileLevel), latticeSelection_(latticeSelection) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
     // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
     // hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis).
@@ -248,12 +251,14 @@ class TileFilter {
     // A constant field has tight bounds: then no candidate needs field.value().
     const double constantG = g.lo == g.hi ? scale_ * g.lo : 0;
     scratch.seeds.reset(gTop);
-    const std::optional<Lattice> lattice = constantG > 0 ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
-                                                         : std::nullopt;
+    const std::optional<Lattice> lattice = latticeSelection_ && constantG > 0
+                                               ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
+                                               : std::nullopt;
     drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     if (lattice) {
       filterLattice(tile, *lattice, tileBox.expanded(gTop), seedsOf, scratch, work, t0);
+      work.lattice = true;
       return work;
     }
     orderCandidates(scratch);
@@ -613,6 +618,7 @@ class TileFilter {
   std::uint64_t seedHash_;
   const FixedSeeds<D>& fixed_;
   int tileLevel_;
+  bool latticeSelection_;
   std::vector<std::array<double, D>> cellOffsets_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
 };

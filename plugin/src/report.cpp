@@ -62,6 +62,7 @@ std::string reportToJson(const Report& r) {
   j["filter"] = {{"candidates_generated", g.candidatesGenerated},
                  {"candidates_per_point", r.points ? double(g.candidates) / double(r.points) : 0.0},
                  {"tiles", g.tiles},
+                 {"lattice_tiles", g.latticeTiles},
                  {"tile_level", g.tileLevel},
                  {"max_spacing", g.maxSpacing}};
   return j.dump(2) + "\n";

@@ -27,6 +27,9 @@ struct PointGenerationOptions {
   /// halved until they fit, down to the coarsest leaf level; a block holds whole tiles). It
   /// bounds the memory, never changes the points.
   std::uint64_t blockLeaves = std::uint64_t{1} << 22;
+  /// Tiles of one g whose leaves have one level select through their lattice of cells instead
+  /// of the seed grid (faster; the same points): off only to compare the two.
+  bool latticeSelection = true;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 
@@ -40,6 +43,7 @@ struct PointGenerationStats {
   std::uint64_t points = 0;              ///< seeds (the maximal independent set S), fixed ones included
   std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
   std::uint64_t tiles = 0;               ///< tiles of the parallel filter
+  std::uint64_t latticeTiles = 0;        ///< of which selected through their lattice of cells
   int tileLevel = 0;
   std::uint64_t blocks = 0;              ///< streamed only: octree blocks filtered one after the other
   std::uint64_t haloSeeds = 0;           ///< seeds loaded from neighbour tiles (and fixed ones), summed over tiles
