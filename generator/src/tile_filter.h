@@ -341,7 +341,7 @@ class TileFilter {
     return l;
   }
 
-  /// The first cell of a leaf of the lattice's level, as an index into scratch.liveCandidate.
+  /// The first cell of a leaf of the lattice's level, as an index into scratch.live.
   std::uint32_t leafCell(const Lattice& l, const OctreeLeaf& leaf) const {
     const ICoord<D> c = mortonDecode<D>(leaf.code >> (D * (kMaxTreeLevel - l.leafLevel)));
     std::uint32_t index = 0;
@@ -352,10 +352,11 @@ class TileFilter {
 
   /// @brief The greedy selection of a lattice tile, without a seed grid: each seed, fixed, of a
   /// neighbour or accepted, strikes out the candidates it conflicts with in the cells within its
-  /// reach, and a candidate still live when its turn comes is accepted. The same predicate
-  /// (inConflict) in the same order as the seed grid's queries: the same seeds, to the bit. A
-  /// seed costs a scan of (2R + 1)^D cells (R = 2 at L = 2) instead of a query per candidate
-  /// (about 13 per seed), most of which find a conflict only after several cells.
+  /// reach, and a candidate still live when its turn comes is accepted. The same test
+  /// (conflictDistance2 / conflictRadius2) in the same order as the seed grid's queries: the
+  /// same seeds, to the bit. A seed costs a scan of (2R + 1)^D cells at most (R = 2 at L = 2)
+  /// instead of a query per candidate (about 13 per seed), most of which find a conflict only
+  /// after several cells.
   template <class SeedsOf>
   void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& halo, const SeedsOf& seedsOf,
                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
