@@ -148,12 +148,19 @@ struct CheckResult {
   V3 worst;             // where
 };
 
+/// What a grid holds outside the domain.
+enum class Outside {
+  Distance,   ///< the distance, within a voxel, in the exterior band; its width beyond
+  LowerBound  ///< never more than the distance (VoxelizeMethod::Analytic with a sharp edge)
+};
+
 /// Voxelizes and compares at random points around the domain with `exact` (signed, negative
 /// inside; exact where |d| < bandWidth at least inside, and outside where d < exteriorBand, or
 /// bandWidth if exteriorBand is 0). Outside, a thin band may be wider (enclosed cavities get the
 /// interior one): there the clamped distance lies between the two clampings.
 CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V3&)>& exact,
-                      double voxel, double band, int samples, unsigned seed, double exteriorBand = 0) {
+                      double voxel, double band, int samples, unsigned seed, double exteriorBand = 0,
+                      Outside outside = Outside::Distance) {
   const CsgDomain<3> dom(root);
   VoxelizeOptions o;
   o.voxelSize = voxel;
@@ -184,10 +191,13 @@ CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V
     const double s = sampleSignedDistance(*grid, x);
     const double g = grid->distance(x);
     const double sideBand = d < 0 ? band : outerBand, sideReach = d < 0 ? reach : outerReach;
-    // Everywhere: the clamped distance is within a voxel of the clamped truth.
-    EXPECT_GE(g, std::min(std::abs(d), sideReach) - tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
+    // Everywhere: the clamped distance is within a voxel of the clamped truth (or below it).
+    if (d < 0 || outside == Outside::Distance) {
+      EXPECT_GE(g, std::min(std::abs(d), sideReach) - tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
+    }
     EXPECT_LE(g, std::min(std::abs(d), reach) + tol) << "x=" << x[0] << "," << x[1] << "," << x[2];
     EXPECT_LE(g, reach);
+    if (d > 0 && outside == Outside::LowerBound) continue;  // the upper bound above is all
     if (std::abs(d) < sideBand) {
       ++r.inBand;
       EXPECT_NEAR(s, d, tol) << "x=" << x[0] << "," << x[1] << "," << x[2] << " exact " << d;
@@ -496,6 +506,54 @@ TEST(Voxelize, BoxMinusSphereMatchesClosedFormsAwayFromCreases) {
     const V3 b = v3(0.5 + 0.3 * u(rng), 0.5 + 0.3 * u(rng), 0.05 * u(rng));
     EXPECT_NEAR(sampleSignedDistance(*grid, b), -b[2], voxel);  // both sides of the face
   }
+}
+
+TEST(Voxelize, AnalyticBandsOfRandomScenesMatchBruteForce) {
+  // Random boxes minus spheres and box-sphere intersections (exactInside), thin exterior band:
+  // the analytic band against brute-force distances (checkGrid: inside within a voxel, outside
+  // never above the distance: where a sphere meets a face at a shallow angle signedBound is far
+  // below it, e.g. 0.046 at 0.158), and exact inside at the voxels (the sampled distance is
+  // within a fifth of a voxel above it).
+  std::mt19937_64 rng(61);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double voxel = 0.03, band = 0.09;
+  int scenes = 0;
+  for (int t = 0; t < 8; ++t) {
+    const V3 lo = v3(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+    const V3 hi = v3(0.6 + 0.4 * u(rng), 0.6 + 0.4 * u(rng), 0.6 + 0.4 * u(rng));
+    const V3 c = v3(u(rng), u(rng), u(rng));
+    const double r = 0.15 + 0.3 * u(rng);
+    const CsgNode<3> root = t % 2 ? op(CsgOp::Difference, {box(lo, hi), sphere(c, r)})
+                                  : op(CsgOp::Intersection, {box(lo, hi), sphere(c, r + 0.3)});
+    const CsgDomain<3> dom(root);
+    ASSERT_TRUE(dom.exactInside());
+    if (dom.bounds().empty()) continue;
+    SCOPED_TRACE("scene " + std::to_string(t));
+    const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
+    const auto check = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
+                                 kSamples / 2, 70 + unsigned(t), voxel, Outside::LowerBound);
+    VoxelizeOptions o;
+    o.voxelSize = voxel;
+    o.bandWidth = band;
+    o.exteriorBandWidth = voxel;
+    VoxelizeStats st;
+    const auto grid = voxelizeDomain(dom, o, &st);
+    EXPECT_EQ(st.method, VoxelizeMethod::Analytic);
+    int inside = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const V3 x = voxel * v3(std::round(u(rng) / voxel), std::round(u(rng) / voxel), std::round(u(rng) / voxel));
+      const double d = truth.signedDistance(x);
+      if (!(d < -voxel && d > -(band - voxel))) continue;
+      ++inside;
+      const double g = sampleSignedDistance(*grid, x);
+      EXPECT_LE(d, g + 1e-6) << x[0] << "," << x[1] << "," << x[2];
+      EXPECT_GE(d, g - 0.2 * voxel) << x[0] << "," << x[1] << "," << x[2];
+    }
+    EXPECT_GT(inside, 20);
+    ++scenes;
+    std::printf("random analytic scene %d: max error %.3f voxel in the band\n", t, check.maxError);
+  }
+  EXPECT_GE(scenes, 6);
 }
 
 TEST(Voxelize, UnionOfTwoSpheres) {

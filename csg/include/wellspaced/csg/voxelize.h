@@ -27,7 +27,8 @@ enum class VoxelizeMethod {
   /// the exterior band is thin: exact inside (curved parts too); outside a lower bound of the
   /// distance, exact at faces and at a primitive's own edges and corners, and near an edge that
   /// the operators make, of dihedral angle phi inside, at least sin(phi / 2) times the distance
-  /// (0.71 at a right angle).
+  /// (0.71 at a right angle; where a sphere meets a face at a shallow angle it is small, and the
+  /// active voxels there reach beyond the exterior band's width).
   Analytic
 };
 
@@ -38,7 +39,7 @@ struct VoxelizeOptions {
   /// inside. Else at most bandWidth and at least two voxels: the thin band that the trilinear
   /// stencils of points inside and on the boundary read. Its values are then never more than the
   /// distance but may be less (VoxelizeMethod::Analytic). Distances read outside beyond it are
-  /// this width.
+  /// this width (Analytic: at most this width, near the sharp edges the operators make).
   double exteriorBandWidth = 0;
   std::uint64_t maxVoxels = 400'000'000;  ///< refuse (LimitError) if the estimate exceeds this
 };
