@@ -261,7 +261,8 @@ class TileFilter {
       work.lattice = true;
       return work;
     }
-    orderCandidates(scratch);
+    scratch.ordered.resize(scratch.drawn.size());
+    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.ordered[place] = scratch.drawn[i]; });
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
@@ -290,12 +291,14 @@ class TileFilter {
   /// side^D cells, one candidate at most in each.
   struct Lattice {
     Vec<D> lo;            ///< the tile's lower corner
-    double inverseCell;   ///< 1 / the cells' side
+    double cell;          ///< the cells' side
+    double inverseCell;   ///< 1 / cell
     int side;             ///< cells per axis
     int leafLevel;
     ICoord<D> firstLeaf;  ///< the tile's first leaf coordinates at leafLevel
     double g;             ///< the tile's spacing
     int reach;            ///< reachOf(g)
+    std::array<std::size_t, D> stride;  ///< of a step along each axis in scratch.live
   };
   /// The scans' limit: (2 R + 1)^D cells. At L = 2 the leaves of a tile of one g give R = 2.
   static constexpr int kMaxLatticeReach = 3;
@@ -318,7 +321,9 @@ class TileFilter {
     l.leafLevel = level;
     const int leavesPerAxis = 1 << (level - tileLevel_);
     l.side = leavesPerAxis * oversampling_;
+    l.cell = (tileBox.hi[0] - tileBox.lo[0]) / double(l.side);
     l.inverseCell = double(l.side) / (tileBox.hi[0] - tileBox.lo[0]);
+    for (int k = 0; k < D; ++k) l.stride[k] = k == 0 ? 1 : l.stride[k - 1] * std::size_t(l.side);
     for (int k = 0; k < D; ++k) l.firstLeaf[k] = tc[k] * std::uint32_t(leavesPerAxis);
     l.g = g;
     l.reach = reachOf(g, l);
@@ -328,26 +333,20 @@ class TileFilter {
     for (int k = 0; k < D; ++k) cells *= std::size_t(l.side);
     scratch.live.assign(cells, 0);
     for (auto& coordinate : scratch.cellPoint) coordinate.resize(cells);
-    scratch.latticeOffsets.resize(std::size_t(cellsPerLeaf_));
-    for (int j = 0; j < cellsPerLeaf_; ++j) {
-      std::uint32_t offset = 0;
-      for (int k = D - 1, rest = j; k >= 0; --k) {
-        int step = 1;
-        for (int a = 0; a < k; ++a) step *= oversampling_;
-        offset = offset * std::uint32_t(l.side) + std::uint32_t((rest / step) % oversampling_);
-      }
-      scratch.latticeOffsets[std::size_t(j)] = offset;
-    }
+    // Stratified cell j of a leaf: its digits along the axes as in cellOffsets_.
+    scratch.latticeOffsets.assign(std::size_t(cellsPerLeaf_), 0);
+    for (int j = 0; j < cellsPerLeaf_; ++j)
+      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling_)
+        scratch.latticeOffsets[std::size_t(j)] += std::uint32_t(std::size_t(rest % oversampling_) * l.stride[k]);
     return l;
   }
 
   /// The first cell of a leaf of the lattice's level, as an index into scratch.live.
   std::uint32_t leafCell(const Lattice& l, const OctreeLeaf& leaf) const {
     const ICoord<D> c = mortonDecode<D>(leaf.code >> (D * (kMaxTreeLevel - l.leafLevel)));
-    std::uint32_t index = 0;
-    for (int k = D - 1; k >= 0; --k)
-      index = index * std::uint32_t(l.side) + (c[k] - l.firstLeaf[k]) * std::uint32_t(oversampling_);
-    return index;
+    std::size_t index = 0;
+    for (int k = 0; k < D; ++k) index += std::size_t(c[k] - l.firstLeaf[k]) * std::size_t(oversampling_) * l.stride[k];
+    return std::uint32_t(index);
   }
 
   /// @brief The greedy selection of a lattice tile, without a seed grid: each seed, fixed, of a
@@ -360,7 +359,8 @@ class TileFilter {
   template <class SeedsOf>
   void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& halo, const SeedsOf& seedsOf,
                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
-    orderCandidateIndices(scratch);
+    scratch.order.resize(scratch.drawn.size());
+    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
@@ -388,14 +388,11 @@ class TileFilter {
   static void strikeOut(const SpacedPoint<D>& s, const Lattice& l, FilterScratch<D>& scratch) {
     const double m2 = conflictRadius2(s.g, l.g), m = std::min(s.g, l.g);
     const int reach = reachOf(m, l);
-    const double cell = 1 / l.inverseCell;
     std::array<int, D> lo, hi;
-    std::array<std::size_t, D> stride;
     // Per axis, the squared distance from s to each cell's slab (widened by a millionth of a cell).
     std::array<std::array<double, 2 * kMaxLatticeReach + 1>, D> gap2;
     int along = 0;  // the rows' axis: the longest extent (a seed of a neighbour has short ones)
     for (int k = 0; k < D; ++k) {
-      stride[k] = k == 0 ? 1 : stride[k - 1] * std::size_t(l.side);
       const double t = (s.x[k] - l.lo[k]) * l.inverseCell;
       const int c = int(std::floor(t));
       lo[k] = std::max(0, c - reach);
@@ -403,7 +400,7 @@ class TileFilter {
       if (lo[k] > hi[k]) return;
       for (int i = lo[k]; i <= hi[k]; ++i) {
         const double gap = std::max({0.0, double(i) - t, t - double(i + 1)}) - 1e-6;
-        gap2[k][std::size_t(i - lo[k])] = gap > 0 ? gap * gap * cell * cell : 0;
+        gap2[k][std::size_t(i - lo[k])] = gap > 0 ? gap * gap * l.cell * l.cell : 0;
       }
       if (hi[k] - lo[k] > hi[along] - lo[along]) along = k;
     }
@@ -412,7 +409,7 @@ class TileFilter {
     for (int k = 0; k < D; ++k) point[k] = scratch.cellPoint[k].data();
     [[maybe_unused]] const __m128d sx = _mm_set1_pd(s.x[0]), sy = _mm_set1_pd(s.x[D > 1 ? 1 : 0]),
                                    sz = _mm_set1_pd(s.x[D > 2 ? 2 : 0]), radius2 = _mm_set1_pd(m2);
-    const std::size_t step = stride[std::size_t(along)];
+    const std::size_t step = l.stride[std::size_t(along)];
     const std::size_t cells = std::size_t(hi[along] - lo[along] + 1);
     std::array<int, D> c = lo;
     while (true) {
@@ -421,7 +418,7 @@ class TileFilter {
       for (int k = 0; k < D; ++k) {
         if (k == along) continue;
         rowGap2 += gap2[k][std::size_t(c[k] - lo[k])];
-        row += stride[k] * std::size_t(c[k]);
+        row += l.stride[k] * std::size_t(c[k]);
       }
       if (rowGap2 < m2) {
         std::size_t n = 0, i = row;
@@ -534,23 +531,13 @@ class TileFilter {
 
   /// The candidates in priority order: a counting sort on the priorities, ties in generation
   /// order (a random order fixed by the seed; a tile rarely has more than 2^16 candidates).
-  static void orderCandidates(FilterScratch<D>& scratch) {
+  /// place(p, i) puts candidate i (of scratch.drawn) at place p.
+  template <class Place>
+  static void inPriorityOrder(FilterScratch<D>& scratch, const Place& place) {
     auto& start = scratch.bucketStart;
     for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
     const int shift = kPriorityBits - scratch.bucketBits;
-    const std::size_t n = scratch.drawn.size();
-    scratch.ordered.resize(n);
-    for (std::size_t i = 0; i < n; ++i) scratch.ordered[start[scratch.priority[i] >> shift]++] = scratch.drawn[i];
-  }
-
-  /// orderCandidates' order as indices into scratch.drawn.
-  static void orderCandidateIndices(FilterScratch<D>& scratch) {
-    auto& start = scratch.bucketStart;
-    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-    const int shift = kPriorityBits - scratch.bucketBits;
-    const std::size_t n = scratch.drawn.size();
-    scratch.order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) scratch.order[start[scratch.priority[i] >> shift]++] = std::uint32_t(i);
+    for (std::size_t i = 0; i < scratch.drawn.size(); ++i) place(start[scratch.priority[i] >> shift]++, i);
   }
 
   /// The fixed seeds of the tile and its neighbours, and the seeds of its neighbours of lower
