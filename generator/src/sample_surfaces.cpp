@@ -104,6 +104,9 @@ struct Cell {
   std::uint64_t hash = 0;
   int depth = 0;
   bool clear = false;  ///< wholly on the boundary, by the test of clearOfOtherSurfaces (inherited)
+  /// The scaled g over the whole cell when it is clear and the field's bounds over it are tight
+  /// (inherited: its subtree needs neither bounds nor values of the field); 0 otherwise.
+  double g = 0;
 };
 
 /// A box that provably contains the cell's image (grown by `margin` for rounding and the offsets of
@@ -116,25 +119,30 @@ struct CellImage {
 /// The smallest |y| for y in [a, b].
 double smallestMagnitude(double a, double b) { return a <= 0 && b >= 0 ? 0 : std::min(std::abs(a), std::abs(b)); }
 
-CellImage cellImage(const Patch& p, const Cell& c, double margin) {
+/// A sound upper bound of the diameter of the cell's image (exact for an affine one). The radial
+/// projection q -> q / |q| has Jacobian (I - q q^T / |q|^2) / |q|, of norm 1 / |q|, so on the
+/// (convex) cell it is (1 / min |q|)-Lipschitz; the cell's cube coordinates span 2 ds x 2 dt.
+double imageDiameter(const Patch& p, const Cell& c) {
   const double ds = c.s1 - c.s0, dt = c.t1 - c.t0;
+  if (!p.sphere) return std::hypot(ds * p.uLength(), dt * p.vLength());
+  const double qu = smallestMagnitude(-1 + 2 * c.s0, -1 + 2 * c.s1);
+  const double qv = smallestMagnitude(-1 + 2 * c.t0, -1 + 2 * c.t1);
+  return 2 * (p.primitive->radius * std::hypot(ds, dt) / std::sqrt(1 + qu * qu + qv * qv));
+}
+
+CellImage cellImage(const Patch& p, const Cell& c, double margin) {
+  const double diameter = imageDiameter(p, c);
   if (!p.sphere) {
     // Affine: the image is the rectangle of the corners' images, exactly.
     AABB<3> box;
     box.extend(p.point(c.s0, c.t0));
     box.extend(p.point(c.s1, c.t1));
-    return {box.expanded(margin), std::hypot(ds * p.uLength(), dt * p.vLength())};
+    return {box.expanded(margin), diameter};
   }
-  // The radial projection q -> q / |q| has Jacobian (I - q q^T / |q|^2) / |q|, of norm 1 / |q|, so
-  // on the (convex) cell it is (1 / min |q|)-Lipschitz; the cell's cube coordinates span 2 ds x 2 dt.
-  // Every image point is thus within r * hypot(ds, dt) / min|q| of the image of the cell's center.
-  const double r = p.primitive->radius;
-  const double qu = smallestMagnitude(-1 + 2 * c.s0, -1 + 2 * c.s1);
-  const double qv = smallestMagnitude(-1 + 2 * c.t0, -1 + 2 * c.t1);
-  const double reach = r * std::hypot(ds, dt) / std::sqrt(1 + qu * qu + qv * qv);
+  // Every image point is within half the diameter of the image of the cell's center.
   const Vec<3> middle = p.point(0.5 * (c.s0 + c.s1), 0.5 * (c.t0 + c.t1));
-  const AABB<3> ball = AABB<3>{p.primitive->center, p.primitive->center}.expanded(r);
-  return {AABB<3>{middle, middle}.expanded(reach).intersection(ball).expanded(margin), 2 * reach};
+  const AABB<3> ball = AABB<3>{p.primitive->center, p.primitive->center}.expanded(p.primitive->radius);
+  return {AABB<3>{middle, middle}.expanded(0.5 * diameter).intersection(ball).expanded(margin), diameter};
 }
 
 /// Area of the cell's image (exact: affine, or r^2 times the solid angle the cube-face rectangle
@@ -186,33 +194,43 @@ class PatchSampler {
 
   /// Refine the cell's subtree; cells at depth `taskDepth` are handed to `tasks` instead when
   /// tasks is not null.
-  void refine(const Patch& patch, Cell cell, std::vector<Candidate>& out, std::vector<Task>* tasks, int taskDepth) {
+  void refine(const Patch& patch, const Cell& cell, std::vector<Candidate>& out, std::vector<Task>* tasks,
+              int taskDepth) {
     if (tasks && cell.depth == taskDepth) {
       tasks->push_back({std::uint32_t(patch.index), cell});
       return;
     }
-    const CellImage image = cellImage(patch, cell, eps_);
-    if (!cell.clear) {
-      // signedBound is 1-Lipschitz and 0 on the boundary: Inside / Outside boxes hold no boundary point.
-      if (domain_.classify(image.box) != BoxClass::Boundary) return;
-      if (clearOfOtherSurfaces(patch, image.box)) {
-        // Whether a point is on the boundary is now the same over the cell: test it once.
-        if (!onBoundary(patch, 0.5 * (cell.s0 + cell.s1), 0.5 * (cell.t0 + cell.t1))) return;
-        cell.clear = true;
+    // A cell with an inherited g needs only its image's diameter: its box is for the tests and
+    // the bounds (measured: the refinement of the 10^6-seed cube's faces 53 -> 43 ms).
+    bool clear = cell.clear;
+    double g = cell.g, gLow = g, diameter;
+    if (g == 0) {
+      const CellImage image = cellImage(patch, cell, eps_);
+      if (!clear) {
+        // signedBound is 1-Lipschitz and 0 on the boundary: Inside / Outside boxes hold no boundary point.
+        if (domain_.classify(image.box) != BoxClass::Boundary) return;
+        if (clearOfOtherSurfaces(patch, image.box)) {
+          // Whether a point is on the boundary is now the same over the cell: test it once.
+          if (!onBoundary(patch, 0.5 * (cell.s0 + cell.s1), 0.5 * (cell.t0 + cell.t1))) return;
+          clear = true;
+        }
       }
+      const Interval bounds = field_.bounds(image.box);
+      gLow = scale_ * bounds.lo;
+      if (clear && bounds.lo == bounds.hi) g = gLow;
+      diameter = image.diameter;
+    } else {
+      diameter = imageDiameter(patch, cell);
     }
-    const Interval bounds = field_.bounds(image.box);
-    const double gLow = scale_ * bounds.lo;
-    if (!tasks && cell.clear && !patch.sphere && bounds.lo == bounds.hi) {
-      refineUniform(patch, cell, gLow, out);
-      return;
-    }
-    const double target = cell.clear ? gLow : gLow / options_.creaseRefinement;
-    if (image.diameter > target) {
+    const double target = clear ? gLow : gLow / options_.creaseRefinement;
+    if (diameter > target) {
       if (cell.depth < options_.maxDepth) {
         // Bisect the longer side on the surface: thin faces get cells of aspect <= 2, not slivers.
-        Cell a = cell, b = cell;
-        a.depth = b.depth = cell.depth + 1;
+        Cell a = cell;
+        a.depth = cell.depth + 1;
+        a.clear = clear;
+        a.g = g;
+        Cell b = a;
         a.hash = mix64(cell.hash ^ 1);
         b.hash = mix64(cell.hash ^ 2);
         if ((cell.s1 - cell.s0) * patch.uLength() >= (cell.t1 - cell.t0) * patch.vLength())
@@ -228,40 +246,13 @@ class PatchSampler {
     countCell();
     const double s = cell.s0 + unitInterval(mix64(cell.hash ^ 3)) * (cell.s1 - cell.s0);
     const double t = cell.t0 + unitInterval(mix64(cell.hash ^ 4)) * (cell.t1 - cell.t0);
-    if (!cell.clear && !onBoundary(patch, s, t)) return;
+    if (!clear && !onBoundary(patch, s, t)) return;
     const Vec<3> x = patch.point(s, t);
-    out.push_back({x, scale_ * field_.value(x), std::uint32_t(patch.index), std::uint32_t(mix64(cell.hash ^ 0x9e37) >> 32)});
+    out.push_back({x, g > 0 ? g : scale_ * field_.value(x), std::uint32_t(patch.index),
+                   std::uint32_t(mix64(cell.hash ^ 0x9e37) >> 32)});
   }
   std::uint64_t cells() const { return cells_; }
   std::uint64_t unresolved() const { return unresolved_; }
-
-  /// refine() below a clear cell of a box face over which g is the constant g: the same
-  /// bisections, hashes and candidates, from the cells' extents alone (an affine image's
-  /// diameter), with none of the per-cell tests (classification, bounds, boundary) that cannot
-  /// change there (measured: the refinement of the 10^6-seed cube's faces 53 -> 43 ms).
-  void refineUniform(const Patch& patch, const Cell& cell, double g, std::vector<Candidate>& out) {
-    const double diameter = std::hypot((cell.s1 - cell.s0) * patch.uLength(), (cell.t1 - cell.t0) * patch.vLength());
-    if (diameter > g) {
-      if (cell.depth < options_.maxDepth) {
-        Cell a = cell, b = cell;
-        a.depth = b.depth = cell.depth + 1;
-        a.hash = mix64(cell.hash ^ 1);
-        b.hash = mix64(cell.hash ^ 2);
-        if ((cell.s1 - cell.s0) * patch.uLength() >= (cell.t1 - cell.t0) * patch.vLength())
-          a.s1 = b.s0 = 0.5 * (cell.s0 + cell.s1);
-        else
-          a.t1 = b.t0 = 0.5 * (cell.t0 + cell.t1);
-        refineUniform(patch, a, g, out);
-        refineUniform(patch, b, g, out);
-        return;
-      }
-      ++unresolved_;
-    }
-    countCell();
-    const double s = cell.s0 + unitInterval(mix64(cell.hash ^ 3)) * (cell.s1 - cell.s0);
-    const double t = cell.t0 + unitInterval(mix64(cell.hash ^ 4)) * (cell.t1 - cell.t0);
-    out.push_back({patch.point(s, t), g, std::uint32_t(patch.index), std::uint32_t(mix64(cell.hash ^ 0x9e37) >> 32)});
-  }
 
   static LimitError refusal(const SurfaceSamplingOptions& options, double estimatedCells) {
     return LimitError("the surfaces need more than the limit of " + formatCount(double(options.maxCells)) +
@@ -606,8 +597,11 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
     out.unresolvedCells += top.unresolved();
   }
   std::vector<std::uint64_t> cells(tasks.size()), unresolved(tasks.size());
-  std::vector<std::pair<const std::vector<Candidate>*, std::size_t>> taskStart(tasks.size());  // buffer, offset
-  std::vector<std::size_t> taskCount(tasks.size());
+  struct TaskCandidates {
+    const std::vector<Candidate>* buffer = nullptr;  ///< the worker's that refined the task
+    std::size_t first = 0, count = 0;
+  };
+  std::vector<TaskCandidates> taskCandidates(tasks.size());
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   tbb::enumerable_thread_specific<std::vector<Candidate>> buffers;
   const std::size_t perWorker = std::size_t(4 * out.estimatedCells / double(arena.max_concurrency())) + 1024;
@@ -618,8 +612,7 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
       const std::size_t start = buffer.size();
       PatchSampler sampler(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
       sampler.refine(patches[tasks[k].patch], tasks[k].cell, buffer, nullptr, 0);
-      taskStart[k] = {&buffer, start};
-      taskCount[k] = buffer.size() - start;
+      taskCandidates[k] = {&buffer, start, buffer.size() - start};
       cells[k] = sampler.cells();
       unresolved[k] = sampler.unresolved();
     });
@@ -633,8 +626,10 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
   GeneratedCandidates generated;
   generated.spans.resize(1 + tasks.size());
   generated.spans[0] = {topCandidates.data(), topCandidates.size()};
-  for (std::size_t k = 0; k < tasks.size(); ++k)
-    generated.spans[1 + k] = {taskStart[k].first->data() + taskStart[k].second, taskCount[k]};
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    const TaskCandidates& c = taskCandidates[k];
+    generated.spans[1 + k] = {c.buffer->data() + c.first, c.count};
+  }
   for (const auto& span : generated.spans) out.candidates += span.size;
   generated.buffers.push_back(std::move(topCandidates));
   for (std::vector<Candidate>& buffer : buffers) generated.buffers.push_back(std::move(buffer));
