@@ -68,7 +68,7 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       report.voxelSize = stats.voxelSize;
       report.bandWidth = stats.bandWidth;
       report.exteriorBandWidth = stats.exteriorBandWidth;
-      report.gridMethod = stats.method == VoxelizeMethod::Analytic ? "analytic" : "mesh";
+      report.gridMethod = voxelizeMethodName(stats.method);
       report.gridVoxels = stats.activeVoxels;
       report.gridBytes = stats.memoryBytes;
     }
@@ -81,7 +81,8 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       field.bindFeatureSize(estimateFeatureSize(*geometry.domain, fo, &stats));
       report.voxelSize = stats.voxelSize;
       report.bandWidth = std::max(report.bandWidth, stats.reach);
-      if (report.gridMethod.empty()) report.gridMethod = "mesh";  // the lattice's closest points
+      // The lattice's closest points come from a mesh.
+      if (report.gridMethod.empty()) report.gridMethod = voxelizeMethodName(VoxelizeMethod::Mesh);
       report.gridVoxels += stats.storedPoints;
       report.gridBytes += stats.memoryBytes;
     }

@@ -78,8 +78,8 @@ struct Report {
   double voxelSize = 0;        ///< of the grid actually used; 0 when the formula needs no grid
   double bandWidth = 0;        ///< half-width of the grid's band inside the domain (length units)
   double exteriorBandWidth = 0;  ///< ... and outside it (where the formula is read only near the boundary)
-  /// How the grid's distances were computed: "analytic" (the CSG's exact interior distance) or
-  /// "mesh" (distances to its dual-contouring mesh), see VoxelizeMethod; empty without a grid.
+  /// How the grid's distances were computed: voxelizeMethodName, "analytic" (the CSG's exact
+  /// interior distance) or "mesh" (distances to its dual-contouring mesh); empty without a grid.
   std::string gridMethod;
   std::uint64_t gridVoxels = 0;
   std::uint64_t gridBytes = 0;

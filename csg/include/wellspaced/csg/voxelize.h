@@ -32,6 +32,11 @@ enum class VoxelizeMethod {
   Analytic
 };
 
+/// "mesh" or "analytic": the method's name in reports.
+inline const char* voxelizeMethodName(VoxelizeMethod m) {
+  return m == VoxelizeMethod::Analytic ? "analytic" : "mesh";
+}
+
 struct VoxelizeOptions {
   double voxelSize = 0.01;        ///< grid resolution (length units), > 0
   double bandWidth = 0.03;        ///< half-width of the narrow band (length units) inside the domain
