@@ -146,7 +146,18 @@ struct CheckResult {
   int inBand = 0, beyond = 0;
   double maxError = 0;  // in voxels, over in-band points
   V3 worst;             // where
+  std::shared_ptr<const BoundaryDistance<3>> grid;  // the grid checked, and its statistics
+  VoxelizeStats stats;
 };
+
+/// Voxelization options: `band` inside and `exteriorBand` outside (0: the same), at `voxel`.
+VoxelizeOptions bandOptions(double voxel, double band, double exteriorBand = 0) {
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = band;
+  o.exteriorBandWidth = exteriorBand;
+  return o;
+}
 
 /// What a grid holds outside the domain.
 enum class Outside {
@@ -162,12 +173,10 @@ CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V
                       double voxel, double band, int samples, unsigned seed, double exteriorBand = 0,
                       Outside outside = Outside::Distance) {
   const CsgDomain<3> dom(root);
-  VoxelizeOptions o;
-  o.voxelSize = voxel;
-  o.bandWidth = band;
-  o.exteriorBandWidth = exteriorBand;
-  VoxelizeStats st;
-  const auto grid = voxelizeDomain(dom, o, &st);
+  CheckResult r;
+  r.grid = voxelizeDomain(dom, bandOptions(voxel, band, exteriorBand), &r.stats);
+  const BoundaryDistance<3>* grid = r.grid.get();
+  const VoxelizeStats& st = r.stats;
   const double reach = grid->reach();
   EXPECT_EQ(st.bandVoxels, int(std::ceil(band / voxel)) + 1);
   EXPECT_NEAR(reach, st.bandVoxels * voxel, 1e-6 * reach);
@@ -182,7 +191,6 @@ CheckResult checkGrid(const CsgNode<3>& root, const std::function<double(const V
   std::mt19937_64 rng(seed);
   const AABB<3> region = dom.bounds().expanded(reach + 4 * voxel);
   std::uniform_real_distribution<double> u(0, 1);
-  CheckResult r;
   const double tol = voxel;
   for (int i = 0; i < samples; ++i) {
     V3 x;
@@ -265,14 +273,8 @@ TEST(Voxelize, BoxMinusSphere) {
   // the sphere's center is on the face), up to the sampling's error.
   const auto thin = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
                               kSamples, 4, voxel);
-  const CsgDomain<3> dom(root);
-  VoxelizeOptions o;
-  o.voxelSize = voxel;
-  o.bandWidth = band;
-  o.exteriorBandWidth = voxel;
-  VoxelizeStats st;
-  const auto grid = voxelizeDomain(dom, o, &st);
-  EXPECT_EQ(st.method, VoxelizeMethod::Analytic);
+  const BoundaryDistance<3>& grid = *thin.grid;
+  EXPECT_EQ(thin.stats.method, VoxelizeMethod::Analytic);
   const double floor = std::sin(0.25 * M_PI) - 0.02;
   int outside = 0;
   double lowest = 1;
@@ -280,8 +282,8 @@ TEST(Voxelize, BoxMinusSphere) {
     for (int j = -3; j <= 43; ++j)
       for (int k = 30; k <= 43; ++k) {
         const V3 x = voxel * v3(i, j, k);
-        const double d = truth.signedDistance(x), g = sampleSignedDistance(*grid, x);
-        if (d < 0.5 * voxel || g >= st.exteriorBandWidth) continue;
+        const double d = truth.signedDistance(x), g = sampleSignedDistance(grid, x);
+        if (d < 0.5 * voxel || g >= thin.stats.exteriorBandWidth) continue;
         ++outside;
         EXPECT_LE(g, d + 1e-6) << x[0] << "," << x[1] << "," << x[2];
         lowest = std::min(lowest, g / d);
@@ -341,12 +343,10 @@ TEST(Voxelize, ThinExteriorBandKeepsTheInsideExact) {
   EXPECT_GT(r.beyond, 0);
   const CsgDomain<3> dom(root);
   ASSERT_TRUE(dom.exactInside());
-  VoxelizeOptions symmetric, thin;
-  symmetric.voxelSize = thin.voxelSize = voxel;
-  symmetric.bandWidth = thin.bandWidth = band;
-  thin.exteriorBandWidth = voxel;
-  VoxelizeStats ss, ts;
-  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
+  VoxelizeStats ss;
+  const auto a = voxelizeDomain(dom, bandOptions(voxel, band), &ss);
+  const auto& b = r.grid;
+  const VoxelizeStats& ts = r.stats;
   EXPECT_EQ(ss.method, VoxelizeMethod::Mesh);
   EXPECT_EQ(ts.method, VoxelizeMethod::Analytic);
   EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
@@ -377,12 +377,9 @@ TEST(Voxelize, ThinExteriorBandOfAUnionKeepsTheMesh) {
   const CsgDomain<3> dom(root);
   ASSERT_FALSE(dom.exactInside());
   const double voxel = 0.025;
-  VoxelizeOptions symmetric, thin;
-  symmetric.voxelSize = thin.voxelSize = voxel;
-  symmetric.bandWidth = thin.bandWidth = 0.1;
-  thin.exteriorBandWidth = voxel;
   VoxelizeStats ss, ts;
-  const auto a = voxelizeDomain(dom, symmetric, &ss), b = voxelizeDomain(dom, thin, &ts);
+  const auto a = voxelizeDomain(dom, bandOptions(voxel, 0.1), &ss);
+  const auto b = voxelizeDomain(dom, bandOptions(voxel, 0.1, voxel), &ts);
   EXPECT_EQ(ts.method, VoxelizeMethod::Mesh);
   EXPECT_LT(double(ts.activeVoxels), 0.8 * double(ss.activeVoxels));
   std::mt19937_64 rng(16);
@@ -532,20 +529,15 @@ TEST(Voxelize, AnalyticBandsOfRandomScenesMatchBruteForce) {
     const BruteForceBoundary truth(root, voxel / 5, band + 10 * voxel);
     const auto check = checkGrid(root, [&](const V3& x) { return truth.signedDistance(x); }, voxel, band,
                                  kSamples / 2, 70 + unsigned(t), voxel, Outside::LowerBound);
-    VoxelizeOptions o;
-    o.voxelSize = voxel;
-    o.bandWidth = band;
-    o.exteriorBandWidth = voxel;
-    VoxelizeStats st;
-    const auto grid = voxelizeDomain(dom, o, &st);
-    EXPECT_EQ(st.method, VoxelizeMethod::Analytic);
+    const BoundaryDistance<3>& grid = *check.grid;
+    EXPECT_EQ(check.stats.method, VoxelizeMethod::Analytic);
     int inside = 0;
     for (int k = 0; k < 3000; ++k) {
       const V3 x = voxel * v3(std::round(u(rng) / voxel), std::round(u(rng) / voxel), std::round(u(rng) / voxel));
       const double d = truth.signedDistance(x);
       if (!(d < -voxel && d > -(band - voxel))) continue;
       ++inside;
-      const double g = sampleSignedDistance(*grid, x);
+      const double g = sampleSignedDistance(grid, x);
       EXPECT_LE(d, g + 1e-6) << x[0] << "," << x[1] << "," << x[2];
       EXPECT_GE(d, g - 0.2 * voxel) << x[0] << "," << x[1] << "," << x[2];
     }
