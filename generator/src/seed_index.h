@@ -18,6 +18,27 @@
 
 namespace wellspaced {
 
+/// The conflict of the filter: the seed s and a point p of spacing g are closer than min(g, s.g),
+/// i.e. conflictDistance2(s.x, p) < conflictRadius2(s.g, g). Every test of it is made of these
+/// two, so that all give the same answer to the bit.
+template <int D>
+[[gnu::always_inline]] inline double conflictDistance2(const Vec<D>& seed, const Vec<D>& p) {
+  double d2 = 0;
+  for (int a = 0; a < D; ++a) {
+    const double d = seed[a] - p[a];
+    d2 += d * d;
+  }
+  return d2;
+}
+[[gnu::always_inline]] inline double conflictRadius2(double seedG, double g) {
+  const double m = seedG < g ? seedG : g;
+  return m * m;
+}
+template <int D>
+[[gnu::always_inline]] inline bool inConflict(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
+  return conflictDistance2(s.x, p) < conflictRadius2(s.g, g);
+}
+
 /// Accepted seeds (near one tile, or on the boundary), hashed in a grid per tree level: a seed q lives at the level whose
 /// cell side c satisfies c >= g(q) > c/2, so a conflict with q (closer than g(q) <= c) can only
 /// come from the cells within one side c of the query. Exact: every non-empty level is searched.
@@ -78,8 +99,7 @@ class LocalSeedIndex {
   static constexpr std::uint32_t kNone = FlatHashMap::kAbsent;
   bool cellConflicts(int level, const ICoord<D>& c, const Vec<D>& p, double g) const {
     for (std::uint32_t id = heads_.find(cellKey(level, c)); id != kNone; id = next_[id]) {
-      const double m = std::min(g, spacing_[id]);
-      if (squaredNorm(p - points_[id]) < m * m) return true;
+      if (conflictDistance2(points_[id], p) < conflictRadius2(spacing_[id], g)) return true;
     }
     return false;
   }
@@ -117,27 +137,6 @@ class LocalSeedIndex {
   int minLevel_ = kMaxIndexLevel + 1;
   int maxLevel_ = -1;
 };
-
-/// The conflict of the filter: the seed s and a point p of spacing g are closer than min(g, s.g),
-/// i.e. conflictDistance2(s.x, p) < conflictRadius2(s.g, g). Every test of it is made of these
-/// two, so that all give the same answer to the bit.
-template <int D>
-[[gnu::always_inline]] inline double conflictDistance2(const Vec<D>& seed, const Vec<D>& p) {
-  double d2 = 0;
-  for (int a = 0; a < D; ++a) {
-    const double d = seed[a] - p[a];
-    d2 += d * d;
-  }
-  return d2;
-}
-[[gnu::always_inline]] inline double conflictRadius2(double seedG, double g) {
-  const double m = seedG < g ? seedG : g;
-  return m * m;
-}
-template <int D>
-[[gnu::always_inline]] inline bool inConflict(const SpacedPoint<D>& s, const Vec<D>& p, double g) {
-  return conflictDistance2(s.x, p) < conflictRadius2(s.g, g);
-}
 
 /// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its
 /// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k
@@ -390,18 +389,17 @@ class TileSeedGrid {
     }
     return false;
   }
-  static bool closer(const SpacedPoint<D>& s, const Vec<D>& p, double g) { return inConflict(s, p, g); }
   bool cellConflicts(const Cell& cell, const Vec<D>& p, double g) const {
     // The first seed's slot is tested even when empty (g = 0 never conflicts): most cells hold
     // none or one, and a branch on that would be mispredicted half of the time.
-    if (closer(cell.seeds[0], p, g)) return true;
+    if (inConflict(cell.seeds[0], p, g)) return true;
     if (cell.count <= 1) return false;
     const std::uint32_t inPlace = std::min(cell.count, kInline);
     for (std::uint32_t i = 1; i < inPlace; ++i)
-      if (closer(cell.seeds[i], p, g)) return true;
+      if (inConflict(cell.seeds[i], p, g)) return true;
     if (cell.count > kInline)
       for (std::uint32_t id = cell.more; id != kNone; id = extra_[id].next)
-        if (closer(extra_[id].seed, p, g)) return true;
+        if (inConflict(extra_[id].seed, p, g)) return true;
     return false;
   }
   /// The query near or beyond the grid's border: every cell of the box within reach, clamped.
