@@ -12,6 +12,7 @@
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/sample_sharp_features.h"
+#include "../generator/src/candidate_lattice.h"
 #include "../generator/src/seed_index.h"
 
 namespace wellspaced {
@@ -786,6 +787,73 @@ TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
   grid.layOut();
   EXPECT_THROW(grid.insert(Vec<3>::filled(2), 0.1), std::logic_error);
 }
+
+// The lattice's strike-out answers what conflictDistance2 answers for every candidate, with each
+// row kernel: lattices of many sides and cell sizes (reused, as a filter worker reuses them),
+// seeds inside and around the lattice, and seeds at the conflict distance of a candidate, give
+// or take rounding (where the float lanes must leave the answer to the exact test).
+template <int D>
+void checkLatticeStrikes(std::uint64_t seed) {
+  using Lattice = CandidateLattice<D>;
+  std::vector<typename Lattice::Lanes> kernels{Lattice::Lanes::Sse4};
+  if (Lattice::widestLanes() == Lattice::Lanes::Avx8) kernels.push_back(Lattice::Lanes::Avx8);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Lattice lattice;
+  int conflicts = 0, borderline = 0;
+  for (const auto kernel : kernels)
+    for (int round = 0; round < 40; ++round) {
+      SCOPED_TRACE("kernel " + std::to_string(int(kernel)) + ", round " + std::to_string(round));
+      const int side = 1 + int(rng() % 24);
+      const double cell = 1e-3 + 0.1 * u(rng);
+      Vec<D> lo;
+      for (int k = 0; k < D; ++k) lo[k] = 10 * (u(rng) - 0.5);
+      lattice.reset(lo, cell, side);
+      std::size_t cells = 1;
+      for (int k = 0; k < D; ++k) cells *= std::size_t(side);
+      std::vector<SpacedPoint<D>> candidates;
+      std::vector<std::uint32_t> cellOfCandidate;
+      for (std::uint32_t c = 0; c < cells; ++c) {
+        if (u(rng) < 0.2) continue;  // empty cells too
+        Vec<D> x;
+        for (int k = 0, rest = int(c); k < D; ++k, rest /= side) x[k] = lo[k] + cell * (rest % side + u(rng));
+        lattice.place(c, x, std::uint32_t(candidates.size()));
+        candidates.push_back({x, 0});
+        cellOfCandidate.push_back(c);
+      }
+      std::vector<bool> live(candidates.size(), true);
+      for (int strike = 0; strike < 60; ++strike) {
+        const double m = cell * (0.05 + 2.9 * u(rng));
+        const int reach = int(m / cell + 1e-6) + 1;  // as the filter's reachOf
+        Vec<D> s;
+        if (strike % 3 == 0 && !candidates.empty()) {  // at the conflict distance of a candidate
+          const Vec<D>& p = candidates[rng() % candidates.size()].x;
+          Vec<D> direction;
+          for (int k = 0; k < D; ++k) direction[k] = u(rng) - 0.5;
+          s = p + (m * (1 + (double(rng() % 5) - 2) * 1e-16) / norm(direction)) * direction;
+        } else {
+          for (int k = 0; k < D; ++k) s[k] = lo[k] + cell * ((side + 2 * reach) * u(rng) - reach);
+        }
+        lattice.strikeOut(s, m * m, reach, candidates.data(), kernel);
+        for (std::size_t i = 0; i < candidates.size(); ++i) {
+          const double d2 = conflictDistance2(s, candidates[i].x);
+          if (d2 < m * m && live[i]) {
+            live[i] = false;
+            ++conflicts;
+          }
+          borderline += std::abs(d2 - m * m) < 1e-9 * m * m;
+          ASSERT_EQ(lattice.live(cellOfCandidate[i]), live[i]) << "strike " << strike << ", candidate " << i;
+        }
+      }
+    }
+  // Per kernel: about 17000 conflicts in 3D, 5000 in 2D, and 780 at the conflict distance.
+  const int kernelCount = int(kernels.size());
+  EXPECT_GT(conflicts, (D == 3 ? 10000 : 3000) * kernelCount);
+  EXPECT_GT(borderline, 400 * kernelCount);  // the exact test was asked
+}
+
+TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds3D) { checkLatticeStrikes<3>(41); }
+TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds2D) { checkLatticeStrikes<2>(42); }
 
 }  // namespace
 }  // namespace wellspaced

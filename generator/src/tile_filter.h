@@ -4,7 +4,6 @@
 ///        greedy selection of one tile (TileFilter), and the choice of the tile level.
 #pragma once
 
-#include <emmintrin.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -20,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "candidate_lattice.h"
 #include "format_count.h"
 #include "seed_index.h"
 #include "wellspaced/errors.h"
@@ -178,8 +178,7 @@ struct FilterScratch {
   // Lattice tiles (see TileFilter::filterLattice):
   std::vector<std::uint32_t> cellOf;          ///< the stratified cell of drawn[i]
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
-  std::vector<std::uint8_t> live;             ///< per cell: 1 while it holds a candidate no seed conflicts with
-  std::array<std::vector<double>, D> cellPoint;  ///< per cell: its candidate's coordinates
+  CandidateLattice<D> cells;                  ///< the tile's candidates by cell
   std::vector<std::uint32_t> latticeOffsets;  ///< per stratified cell of a leaf: its offset from the leaf's first
   TileSeedGrid<D> seeds;
   SeedPool<D> pool;                     ///< in memory: the seeds of the worker's tiles, until the merge
@@ -290,18 +289,12 @@ class TileFilter {
   /// A tile of one g whose leaves are all of one level: its stratified cells form a lattice of
   /// side^D cells, one candidate at most in each.
   struct Lattice {
-    Vec<D> lo;            ///< the tile's lower corner
-    double cell;          ///< the cells' side
-    double inverseCell;   ///< 1 / cell
-    int side;             ///< cells per axis
     int leafLevel;
     ICoord<D> firstLeaf;  ///< the tile's first leaf coordinates at leafLevel
+    double inverseCell;   ///< 1 / the cells' side
     double g;             ///< the tile's spacing
     int reach;            ///< reachOf(g)
-    std::array<std::size_t, D> stride;  ///< of a step along each axis in scratch.live
   };
-  /// The scans' limit: (2 R + 1)^D cells. At L = 2 the leaves of a tile of one g give R = 2.
-  static constexpr int kMaxLatticeReach = 3;
 
   /// A candidate k cells away along an axis is more than (k - 1) cells away, so none beyond
   /// R = floor(m / cell) + 1 cells is closer than m (a millionth of a cell of slack for the
@@ -317,35 +310,29 @@ class TileFilter {
     for (std::size_t li = tile.leafBegin + 1; li < tile.leafEnd; ++li)
       if (int(leaves[li].level) != level) return std::nullopt;
     Lattice l;
-    l.lo = tileBox.lo;
     l.leafLevel = level;
     const int leavesPerAxis = 1 << (level - tileLevel_);
-    l.side = leavesPerAxis * oversampling_;
-    l.cell = (tileBox.hi[0] - tileBox.lo[0]) / double(l.side);
-    l.inverseCell = double(l.side) / (tileBox.hi[0] - tileBox.lo[0]);
-    for (int k = 0; k < D; ++k) l.stride[k] = k == 0 ? 1 : l.stride[k - 1] * std::size_t(l.side);
+    const int side = leavesPerAxis * oversampling_;
+    l.inverseCell = double(side) / (tileBox.hi[0] - tileBox.lo[0]);
     for (int k = 0; k < D; ++k) l.firstLeaf[k] = tc[k] * std::uint32_t(leavesPerAxis);
     l.g = g;
     l.reach = reachOf(g, l);
     // Leaves much smaller than g (refined for another reason) would make every scan long.
-    if (l.reach > kMaxLatticeReach) return std::nullopt;
-    std::size_t cells = 1;
-    for (int k = 0; k < D; ++k) cells *= std::size_t(l.side);
-    scratch.live.assign(cells, 0);
-    for (auto& coordinate : scratch.cellPoint) coordinate.resize(cells);
+    if (l.reach > CandidateLattice<D>::kMaxReach) return std::nullopt;
+    scratch.cells.reset(tileBox.lo, (tileBox.hi[0] - tileBox.lo[0]) / double(side), side);
     // Stratified cell j of a leaf: its digits along the axes as in cellOffsets_.
     scratch.latticeOffsets.assign(std::size_t(cellsPerLeaf_), 0);
     for (int j = 0; j < cellsPerLeaf_; ++j)
       for (int k = 0, rest = j; k < D; ++k, rest /= oversampling_)
-        scratch.latticeOffsets[std::size_t(j)] += std::uint32_t(std::size_t(rest % oversampling_) * l.stride[k]);
+        scratch.latticeOffsets[std::size_t(j)] += std::uint32_t(std::size_t(rest % oversampling_) * scratch.cells.stride(k));
     return l;
   }
 
-  /// The first cell of a leaf of the lattice's level, as an index into scratch.live.
-  std::uint32_t leafCell(const Lattice& l, const OctreeLeaf& leaf) const {
+  /// The first cell of a leaf of the lattice's level in scratch.cells.
+  std::uint32_t leafCell(const Lattice& l, const OctreeLeaf& leaf, const CandidateLattice<D>& cells) const {
     const ICoord<D> c = mortonDecode<D>(leaf.code >> (D * (kMaxTreeLevel - l.leafLevel)));
     std::size_t index = 0;
-    for (int k = 0; k < D; ++k) index += std::size_t(c[k] - l.firstLeaf[k]) * std::size_t(oversampling_) * l.stride[k];
+    for (int k = 0; k < D; ++k) index += std::size_t(c[k] - l.firstLeaf[k]) * std::size_t(oversampling_) * cells.stride(k);
     return std::uint32_t(index);
   }
 
@@ -372,81 +359,16 @@ class TileFilter {
 
     scratch.accepted.clear();
     for (const std::uint32_t i : scratch.order) {
-      if (!scratch.live[scratch.cellOf[i]]) continue;
+      if (!scratch.cells.live(scratch.cellOf[i])) continue;
       scratch.accepted.push_back(scratch.drawn[i]);
       strikeOut(scratch.drawn[i], lattice, scratch);
     }
     work.secondsSelect = secondsSince(t2);
   }
 
-  /// Strike out the live candidates that conflict with seed s: the cells within reachOf(m) of
-  /// s's, m = min(g, s.g), in the tile, by rows along the axis where they extend farthest (a
-  /// neighbour's seed reaches only a few cells deep: its rows along that axis would be short and
-  /// many; measured: the filter 6% faster at 10^6 and 10^7 seeds), without branches within a row
-  /// (whether a cell holds a conflict is unpredictable); rows whose cells all lie m or more from
-  /// s skipped.
+  /// Strike out the live candidates that conflict with seed s (CandidateLattice::strikeOut).
   static void strikeOut(const SpacedPoint<D>& s, const Lattice& l, FilterScratch<D>& scratch) {
-    const double m2 = conflictRadius2(s.g, l.g), m = std::min(s.g, l.g);
-    const int reach = reachOf(m, l);
-    std::array<int, D> lo, hi;
-    // Per axis, the squared distance from s to each cell's slab (widened by a millionth of a cell).
-    std::array<std::array<double, 2 * kMaxLatticeReach + 1>, D> gap2;
-    int along = 0;  // the rows' axis: the longest extent (a seed of a neighbour has short ones)
-    for (int k = 0; k < D; ++k) {
-      const double t = (s.x[k] - l.lo[k]) * l.inverseCell;
-      const int c = int(std::floor(t));
-      lo[k] = std::max(0, c - reach);
-      hi[k] = std::min(l.side - 1, c + reach);
-      if (lo[k] > hi[k]) return;
-      for (int i = lo[k]; i <= hi[k]; ++i) {
-        const double gap = std::max({0.0, double(i) - t, t - double(i + 1)}) - 1e-6;
-        gap2[k][std::size_t(i - lo[k])] = gap > 0 ? gap * gap * l.cell * l.cell : 0;
-      }
-      if (hi[k] - lo[k] > hi[along] - lo[along]) along = k;
-    }
-    std::uint8_t* live = scratch.live.data();
-    std::array<const double*, D> point;
-    for (int k = 0; k < D; ++k) point[k] = scratch.cellPoint[k].data();
-    [[maybe_unused]] const __m128d sx = _mm_set1_pd(s.x[0]), sy = _mm_set1_pd(s.x[D > 1 ? 1 : 0]),
-                                   sz = _mm_set1_pd(s.x[D > 2 ? 2 : 0]), radius2 = _mm_set1_pd(m2);
-    const std::size_t step = l.stride[std::size_t(along)];
-    const std::size_t cells = std::size_t(hi[along] - lo[along] + 1);
-    std::array<int, D> c = lo;
-    while (true) {
-      double rowGap2 = 0;
-      std::size_t row = step * std::size_t(lo[along]);
-      for (int k = 0; k < D; ++k) {
-        if (k == along) continue;
-        rowGap2 += gap2[k][std::size_t(c[k] - lo[k])];
-        row += l.stride[k] * std::size_t(c[k]);
-      }
-      if (rowGap2 < m2) {
-        std::size_t n = 0, i = row;
-        if constexpr (D == 3) {
-          // Two cells at a time (SSE2, part of x86-64): conflictDistance2's operations in its
-          // order, lane by lane, so the same bits.
-          for (; n + 2 <= cells; n += 2, i += 2 * step) {
-            const __m128d dx = _mm_sub_pd(sx, _mm_set_pd(point[0][i + step], point[0][i]));
-            const __m128d dy = _mm_sub_pd(sy, _mm_set_pd(point[1][i + step], point[1][i]));
-            const __m128d dz = _mm_sub_pd(sz, _mm_set_pd(point[2][i + step], point[2][i]));
-            const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
-            const int near = _mm_movemask_pd(_mm_cmplt_pd(d2, radius2));
-            live[i] &= std::uint8_t(~near & 1);
-            live[i + step] &= std::uint8_t((~near >> 1) & 1);
-          }
-        }
-        for (; n < cells; ++n, i += step) {
-          Vec<D> p;
-          for (int k = 0; k < D; ++k) p[k] = point[k][i];
-          live[i] &= std::uint8_t(!(conflictDistance2(s.x, p) < m2));
-        }
-      }
-      int k = 0;
-      for (; k < D && (k == along || c[k] == hi[k]); ++k)
-        if (k != along) c[k] = lo[k];
-      if (k >= D) return;
-      ++c[k];
-    }
+    scratch.cells.strikeOut(s.x, conflictRadius2(s.g, l.g), reachOf(std::min(s.g, l.g), l), scratch.drawn.data());
   }
 
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
@@ -489,7 +411,7 @@ class TileFilter {
         if (b.lo == b.hi) leafG = scale_ * b.lo;
       }
       const std::size_t first = n;
-      const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf) : 0;
+      const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
       double gLo = leafG, gHi = leafG;
       for (int j = 0; j < cellsPerLeaf_; ++j) {
         // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
@@ -516,8 +438,7 @@ class TileFilter {
         if (lattice) {
           const std::uint32_t cell = firstCell + scratch.latticeOffsets[std::size_t(j)];
           scratch.cellOf[n] = cell;
-          scratch.live[cell] = 1;
-          for (int k = 0; k < D; ++k) scratch.cellPoint[k][cell] = x[k];
+          scratch.cells.place(cell, x, std::uint32_t(n));
         }
         ++count[priority >> shift];
         ++n;
