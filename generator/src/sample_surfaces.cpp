@@ -541,11 +541,22 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
 
   if (options.keepCandidates)
     for (const Candidate& c : candidates) out.candidatePoints.push_back(c.x);
-  for (const Tile& tile : tiles) {
-    out.seeds.points.insert(out.seeds.points.end(), tile.points.begin(), tile.points.end());
-    out.seeds.spacing.insert(out.seeds.spacing.end(), tile.spacing.begin(), tile.spacing.end());
-    for (std::uint32_t p : tile.patch) out.surface.push_back(patches[p].surface);
-  }
+  // The tiles' seeds in tile order, copied in parallel into arrays sized once (growing them
+  // copied and faulted in fresh pages again and again: 12 of the filter's 63 ms at 10^6 seeds).
+  std::vector<std::size_t> at(tiles.size() + 1, 0);
+  for (std::size_t t = 0; t < tiles.size(); ++t) at[t + 1] = at[t] + tiles[t].points.size();
+  reserveLarge(out.seeds.points, at.back());
+  out.seeds.points.resize(at.back());
+  out.seeds.spacing.resize(at.back());
+  out.surface.resize(at.back());
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t t) {
+      const Tile& tile = tiles[t];
+      std::copy(tile.points.begin(), tile.points.end(), out.seeds.points.begin() + long(at[t]));
+      std::copy(tile.spacing.begin(), tile.spacing.end(), out.seeds.spacing.begin() + long(at[t]));
+      for (std::size_t k = 0; k < tile.patch.size(); ++k) out.surface[at[t] + k] = patches[tile.patch[k]].surface;
+    });
+  });
 }
 
 }  // namespace

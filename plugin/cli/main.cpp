@@ -1,5 +1,7 @@
 // wellspaced: the command-line tool. Exit codes: 0 success, 1 bad input, refused work or a
 // failed check (the message names the file), 2 usage.
+#include <malloc.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -9,6 +11,13 @@
 #include "wellspaced/wellspaced.h"
 
 int main(int argc, char** argv) {
+  // Freed memory stays with the process for the next allocation instead of going back to the
+  // system: a fresh page costs a fault (several microseconds on a virtual machine), and the
+  // pipeline's phases free and allocate tens of megabytes each. Blocks up to 32 MiB (glibc's
+  // largest threshold) come from the heap, which is trimmed only when 1 GiB at its top is free.
+  // Measured on the 10^6 cube: 5800 -> 2500 page faults, 0.36 -> 0.30 s; peak RSS 67 -> 78 MiB.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"wellspaced: well-spaced point sets from a CSG domain and a spacing formula"};
   app.set_version_flag("--version", std::string("wellspaced ") + wellspaced::kVersion);
   app.require_subcommand(1);
