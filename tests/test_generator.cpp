@@ -141,6 +141,24 @@ TEST(Generator, SpacingCoverageAndMembershipOnRandomScenes2D) {
   }
 }
 
+// Coarse spacing: the filter's tiles are then hardly larger than g, so a tile's halo reaches
+// beyond the near third of its neighbours (the slabs their seeds are ordered by).
+TEST(Generator, SpacingCoverageAndMembershipOnCoarseRandomScenes3D) {
+  std::mt19937_64 probeRng(13);
+  for (std::uint64_t s = 1; s <= 8; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkGuarantees(runScene<3>(200 + s, 0.25), probeRng);
+  }
+}
+
+TEST(Generator, SpacingCoverageAndMembershipOnCoarseRandomScenes2D) {
+  std::mt19937_64 probeRng(14);
+  for (std::uint64_t s = 1; s <= 8; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    checkGuarantees(runScene<2>(300 + s, 0.1), probeRng);
+  }
+}
+
 TEST(Generator, LargeUniformSetIsSpacedByGridCheck) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
   auto field = makeConstantField<3>(0.025);

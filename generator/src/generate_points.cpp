@@ -83,6 +83,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
             FilterScratch<D>& local = scratch.local();
             work[list[i]] = filter.filter(tiles[list[i]], *tree, seedsOf, local);
             seeds[list[i]] = local.pool.keep(local.accepted.data(), local.accepted.data() + local.accepted.size());
+            seeds[list[i]].regionStart = local.acceptedRegions;
           },
           tbb::simple_partitioner());
     });

@@ -43,14 +43,21 @@ struct Tile {
   int colour = 0;             ///< parity class: tiles of one colour are filtered independently
 };
 
-/// The seeds a tile accepted, in the order it accepted them (in memory: in a worker's SeedPool;
-/// streamed: in the tile's own vector).
+/// The regions of a tile that order its seeds: 3 slabs per axis (thirds of the tile's side),
+/// region index sum over the axes of slab * 3^axis.
+template <int D>
+constexpr int kTileRegions = D == 3 ? 27 : 9;
+
+/// The seeds a tile accepted (in memory: in a worker's SeedPool; streamed: in the tile's own
+/// vector), by region of the tile and in each in the order it accepted them: a neighbour's halo
+/// reads only the regions near it.
 template <int D>
 struct TileSeeds {
   const SpacedPoint<D>* begin() const { return data; }
   const SpacedPoint<D>* end() const { return data + size; }
   const SpacedPoint<D>* data = nullptr;
   std::size_t size = 0;
+  std::array<std::uint32_t, kTileRegions<D> + 1> regionStart{};  ///< region r: [regionStart[r], regionStart[r + 1])
 };
 
 /// The tiles' seeds of one worker, in blocks of huge pages that live until the seeds are merged:
@@ -174,7 +181,10 @@ struct FilterScratch {
   std::vector<Vec<D>> corners;          ///< of a leaf's stratified cells, plus half a hash unit
   std::vector<SpacedPoint<D>> ordered;  ///< drawn, in priority order
   std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
-  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds, then kept in the pool
+  std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds by region (see TileSeeds), then kept
+  std::array<std::uint32_t, kTileRegions<D> + 1> acceptedRegions{};  ///< TileSeeds::regionStart of accepted
+  std::vector<SpacedPoint<D>> inAcceptanceOrder;  ///< accepted before it is put in region order
+  std::vector<std::uint8_t> regionOf;             ///< of inAcceptanceOrder[i]
   // Lattice tiles (see TileFilter::filterLattice):
   std::vector<std::uint32_t> cellOf;          ///< the stratified cell of drawn[i]
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
@@ -256,8 +266,9 @@ class TileFilter {
     drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     if (lattice) {
-      filterLattice(tile, *lattice, tileBox.expanded(gTop), seedsOf, scratch, work, t0);
+      filterLattice(tile, *lattice, tileBox, gTop, seedsOf, scratch, work, t0);
       work.lattice = true;
+      inRegionOrder(tileBox, scratch);
       return work;
     }
     scratch.ordered.resize(scratch.drawn.size());
@@ -266,7 +277,7 @@ class TileFilter {
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
     // The seeds that can conflict with a candidate: closer than its g <= gTop to the tile.
-    gatherHalo(tile, tileBox.expanded(gTop), seedsOf, scratch.halo);
+    gatherHalo(tile, tileBox, gTop, seedsOf, scratch.halo);
     for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
     scratch.seeds.layOut();
     for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.insert(s.x, s.g);
@@ -281,6 +292,7 @@ class TileFilter {
       scratch.seeds.insert(c.x, c.g);
       scratch.accepted.push_back(c);
     }
+    inRegionOrder(tileBox, scratch);
     work.secondsSelect = secondsSince(t2);
     return work;
   }
@@ -344,14 +356,15 @@ class TileFilter {
   /// instead of a query per candidate (about 13 per seed), most of which find a conflict only
   /// after several cells.
   template <class SeedsOf>
-  void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& halo, const SeedsOf& seedsOf,
+  void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& tileBox, double haloWidth,
+                     const SeedsOf& seedsOf,
                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     scratch.order.resize(scratch.drawn.size());
     inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
-    gatherHalo(tile, halo, seedsOf, scratch.halo);
+    gatherHalo(tile, tileBox, haloWidth, seedsOf, scratch.halo);
     for (const SpacedPoint<D>& s : scratch.halo) strikeOut(s, lattice, scratch);
     work.haloSeeds = scratch.halo.size();
     auto t2 = std::chrono::steady_clock::now();
@@ -461,12 +474,42 @@ class TileFilter {
     for (std::size_t i = 0; i < scratch.drawn.size(); ++i) place(start[scratch.priority[i] >> shift]++, i);
   }
 
+  /// @brief Put scratch.accepted in region order (see TileSeeds), each region's seeds in
+  /// acceptance order, and set scratch.acceptedRegions.
+  static void inRegionOrder(const AABB<D>& tileBox, FilterScratch<D>& scratch) {
+    auto& regions = scratch.acceptedRegions;
+    regions.fill(0);
+    const std::size_t n = scratch.accepted.size();
+    scratch.regionOf.resize(n);
+    const double thirds = 3 / (tileBox.hi[0] - tileBox.lo[0]);
+    for (std::size_t i = 0; i < n; ++i) {
+      int region = 0;
+      for (int k = D - 1; k >= 0; --k)
+        region = 3 * region + std::clamp(int((scratch.accepted[i].x[k] - tileBox.lo[k]) * thirds), 0, 2);
+      scratch.regionOf[i] = std::uint8_t(region);
+      ++regions[std::size_t(region) + 1];
+    }
+    for (int r = 0; r < kTileRegions<D>; ++r) regions[std::size_t(r) + 1] += regions[std::size_t(r)];
+    scratch.inAcceptanceOrder.swap(scratch.accepted);
+    scratch.accepted.resize(n);
+    std::array<std::uint32_t, kTileRegions<D>> next;
+    std::copy(regions.begin(), regions.end() - 1, next.begin());
+    for (std::size_t i = 0; i < n; ++i) scratch.accepted[next[scratch.regionOf[i]]++] = scratch.inAcceptanceOrder[i];
+  }
+
   /// The fixed seeds of the tile and its neighbours, and the seeds of its neighbours of lower
-  /// colour, that lie in halo.
+  /// colour, that lie in halo (the tile's box expanded by width).
   template <class SeedsOf>
-  void gatherHalo(const Tile& tile, const AABB<D>& halo, const SeedsOf& seedsOf,
+  void gatherHalo(const Tile& tile, const AABB<D>& tileBox, double width, const SeedsOf& seedsOf,
                   std::vector<SpacedPoint<D>>& out) const {
+    const AABB<D> halo = tileBox.expanded(width);
     out.clear();
+    // A neighbour below along an axis holds seeds in the halo only in its slabs whose top lies
+    // above its top less width (a millionth of a slab of slack for the rounding of a seed's
+    // slab); one above, in those whose bottom lies below its bottom plus width.
+    const double slabs = 3 * width / (tileBox.hi[0] - tileBox.lo[0]);
+    const int firstBelow = std::max(0, int(std::floor(2 - slabs - 1e-6)) + 1);
+    const int lastAbove = std::min(2, int(std::ceil(slabs + 1e-6)) - 1);
     forEachAdjacentCell<D>(tileLevel_, tile.code, [&](int step, std::uint64_t code) {
       for (auto it = std::lower_bound(fixedByTile_.begin(), fixedByTile_.end(), std::make_pair(code, 0u));
            it != fixedByTile_.end() && it->first == code; ++it)
@@ -477,19 +520,33 @@ class TileFilter {
       // The neighbour's seeds lie in its box, so only the axes where it is offset can leave the
       // halo; appended without a branch (about one seed in five passes, unpredictably).
       std::array<double, D> lo, hi;
+      std::array<int, D> slabLo, slabHi;
       for (int k = 0, s = step; k < D; ++k, s /= 3) {
         lo[k] = s % 3 == 0 ? halo.lo[k] : -std::numeric_limits<double>::infinity();
         hi[k] = s % 3 == 2 ? halo.hi[k] : std::numeric_limits<double>::infinity();
+        slabLo[k] = s % 3 == 0 ? firstBelow : 0;
+        slabHi[k] = s % 3 == 2 ? lastAbove : 2;
       }
-      std::size_t kept = out.size();
-      out.resize(kept + neighbour->size);
-      for (const SpacedPoint<D>& s : *neighbour) {
-        bool in = true;
-        for (int k = 0; k < D; ++k) in &= (s.x[k] >= lo[k]) & (s.x[k] <= hi[k]);
-        out[kept] = s;
-        kept += in;
+      std::array<int, D> slab = slabLo;
+      while (true) {
+        int region = 0;
+        for (int k = D - 1; k >= 0; --k) region = 3 * region + slab[k];
+        const SpacedPoint<D>* first = neighbour->data + neighbour->regionStart[std::size_t(region)];
+        const SpacedPoint<D>* last = neighbour->data + neighbour->regionStart[std::size_t(region) + 1];
+        std::size_t kept = out.size();
+        out.resize(kept + std::size_t(last - first));
+        for (const SpacedPoint<D>* s = first; s != last; ++s) {
+          bool in = true;
+          for (int k = 0; k < D; ++k) in &= (s->x[k] >= lo[k]) & (s->x[k] <= hi[k]);
+          out[kept] = *s;
+          kept += in;
+        }
+        out.resize(kept);
+        int k = 0;
+        for (; k < D && slab[k] == slabHi[k]; ++k) slab[k] = slabLo[k];
+        if (k >= D) return;
+        ++slab[k];
       }
-      out.resize(kept);
     });
   }
 
