@@ -490,10 +490,15 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
   // 4x faster than a hashed grid per level).
   tbb::enumerable_thread_specific<TileSeedGrid<3>> grids;
   tbb::enumerable_thread_specific<std::vector<SpacedPoint<3>>> halos;
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> orders;
   auto filterTile = [&](Tile& tile) {
-    // Stable: equal priorities keep the generation order, so the order is total.
-    std::stable_sort(candidates.begin() + long(tile.begin), candidates.begin() + long(tile.end),
-                     [](const Candidate& a, const Candidate& b) { return a.priority < b.priority; });
+    // The tile's candidates by priority, ties in generation order: unique keys (priority, place)
+    // sorted, not the candidates (measured at 10^6 seeds, min of 7: the tiles' filter 21.8 -> 20.4 ms).
+    std::vector<std::uint64_t>& order = orders.local();
+    order.resize(tile.end - tile.begin);
+    for (std::size_t k = tile.begin; k < tile.end; ++k)
+      order[k - tile.begin] = std::uint64_t(candidates[k].priority) << 32 | (k - tile.begin);
+    std::sort(order.begin(), order.end());
     AABB<3> box;
     double gLo = candidates[tile.begin].g, gTop = gLo;
     for (std::size_t k = tile.begin; k < tile.end; ++k) {
@@ -522,8 +527,8 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
     for (const SpacedPoint<3>& s : halo) index.announce(AABB<3>{s.x, s.x}, s.g, s.g, 1);
     index.layOut();
     for (const SpacedPoint<3>& s : halo) index.insert(s.x, s.g);
-    for (std::size_t k = tile.begin; k < tile.end; ++k) {
-      const Candidate& c = candidates[k];
+    for (const std::uint64_t key : order) {
+      const Candidate& c = candidates[tile.begin + (key & 0xffffffffu)];
       if (index.conflicts(c.x, c.g)) continue;
       index.insert(c.x, c.g);
       tile.points.push_back(c.x);
