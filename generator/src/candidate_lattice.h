@@ -123,7 +123,10 @@ class CandidateLattice {
       if (lo[k] > hi[k]) return false;
       if (k > 0)
         for (int i = lo[k]; i <= hi[k]; ++i) {
-          const double gap = std::max(std::max(double(i) - t[k], t[k] - double(i + 1)) - 1e-6, 0.0);
+          // maxsd, not a branch (whether the gap is positive is unpredictable near s's cell).
+          const __m128d below = _mm_set_sd(double(i) - t[k]), above = _mm_set_sd(t[k] - double(i + 1));
+          const double gap = _mm_cvtsd_f64(
+              _mm_max_sd(_mm_sub_sd(_mm_max_sd(below, above), _mm_set_sd(1e-6)), _mm_setzero_pd()));
           gap2[k][std::size_t(i - lo[k])] = gap * gap;
         }
       farthest = std::max(farthest, std::abs(t[k]));
