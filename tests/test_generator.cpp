@@ -868,6 +868,13 @@ void checkLatticeStrikes(std::uint64_t seed) {
   const int kernelCount = int(kernels.size());
   EXPECT_GT(conflicts, (D == 3 ? 10000 : 3000) * kernelCount);
   EXPECT_GT(borderline, 400 * kernelCount);  // the exact test was asked
+  // Its scans hold (2 kMaxReach + 1)^D cells at most.
+  try {
+    lattice.strikeOut(Vec<D>{}, 1, Lattice::kMaxReach + 1, nullptr);
+    ADD_FAILURE() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "lattice strike: expected a reach in [0, 3] cells, got 4");
+  }
 }
 
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds3D) { checkLatticeStrikes<3>(41); }

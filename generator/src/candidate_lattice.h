@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "seed_index.h"
@@ -79,8 +81,12 @@ class CandidateLattice {
   /// @param reach in cells, at most kMaxReach; no candidate beyond it may be closer than sqrt(m2)
   /// @param candidates the candidates, by the index each was placed with
   /// @param lanes the row kernel (widestLanes(); the others only to compare)
+  /// @throw std::invalid_argument if reach is not in [0, kMaxReach]
   void strikeOut(const Vec<D>& s, double m2, int reach, const SpacedPoint<D>* candidates,
                  Lanes lanes = widestLanes()) {
+    if (reach < 0 || reach > kMaxReach)
+      throw std::invalid_argument("lattice strike: expected a reach in [0, " + std::to_string(kMaxReach) +
+                                  "] cells, got " + std::to_string(reach));
     Strike strike{s, m2, candidates};
     if (!rowsInReach(strike, reach)) return;
     if (lanes == Lanes::Avx8)
