@@ -826,7 +826,8 @@ void checkLatticeStrikes(std::uint64_t seed) {
       const double cell = 1e-3 + 0.1 * u(rng);
       Vec<D> lo;
       for (int k = 0; k < D; ++k) lo[k] = 10 * (u(rng) - 0.5);
-      lattice.reset(lo, cell, side);
+      const double g = cell * (0.5 + 2.45 * u(rng));  // the candidates' spacing: reach 1 to 3
+      lattice.reset(lo, cell, side, g);
       std::size_t cells = 1;
       for (int k = 0; k < D; ++k) cells *= std::size_t(side);
       std::vector<SpacedPoint<D>> candidates;
@@ -841,8 +842,8 @@ void checkLatticeStrikes(std::uint64_t seed) {
       }
       std::vector<bool> live(candidates.size(), true);
       for (int strike = 0; strike < 60; ++strike) {
-        const double m = cell * (0.05 + 2.9 * u(rng));
-        const int reach = int(m / cell + 1e-6) + 1;  // as the filter's reachOf
+        const double seedG = cell * (0.05 + 4 * u(rng));  // below and above g
+        const double m = std::min(seedG, g);
         Vec<D> s;
         if (strike % 3 == 0 && !candidates.empty()) {  // at the conflict distance of a candidate
           const Vec<D>& p = candidates[rng() % candidates.size()].x;
@@ -850,9 +851,10 @@ void checkLatticeStrikes(std::uint64_t seed) {
           for (int k = 0; k < D; ++k) direction[k] = u(rng) - 0.5;
           s = p + (m * (1 + (double(rng() % 5) - 2) * 1e-16) / norm(direction)) * direction;
         } else {
-          for (int k = 0; k < D; ++k) s[k] = lo[k] + cell * ((side + 2 * reach) * u(rng) - reach);
+          constexpr int kAround = Lattice::kMaxReach + 1;  // cells beyond the lattice, also beyond every reach
+          for (int k = 0; k < D; ++k) s[k] = lo[k] + cell * ((side + 2 * kAround) * u(rng) - kAround);
         }
-        lattice.strikeOut(s, m * m, reach, candidates.data(), kernel);
+        lattice.strikeOut({s, seedG}, candidates.data(), kernel);
         for (std::size_t i = 0; i < candidates.size(); ++i) {
           const double d2 = conflictDistance2(s, candidates[i].x);
           if (d2 < m * m && live[i]) {
@@ -868,9 +870,9 @@ void checkLatticeStrikes(std::uint64_t seed) {
   const int kernelCount = int(kernels.size());
   EXPECT_GT(conflicts, (D == 3 ? 10000 : 3000) * kernelCount);
   EXPECT_GT(borderline, 400 * kernelCount);  // the exact test was asked
-  // Its scans hold (2 kMaxReach + 1)^D cells at most.
+  // Its scans hold (2 kMaxReach + 1)^D cells at most: a spacing of 3.5 cells would reach 4.
   try {
-    lattice.strikeOut(Vec<D>{}, 1, Lattice::kMaxReach + 1, nullptr);
+    lattice.reset(Vec<D>{}, 1, 4, 3.5);
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "lattice strike: expected a reach in [0, 3] cells, got 4");

@@ -27,14 +27,28 @@ class CandidateLattice {
   /// The longest reach strikeOut takes (its scans cover (2 reach + 1)^D cells).
   static constexpr int kMaxReach = 3;
 
-  /// @brief Lay out side^D empty cells (axis 0 fastest).
+  /// A candidate k cells away along an axis is more than (k - 1) cells away, so none beyond
+  /// R = floor(m / cell) + 1 cells is closer than m (a millionth of a cell of slack for the
+  /// rounding of a point's cell).
+  /// @param m a conflict radius (length units)
+  /// @param inverseCell 1 / the cells' side (as reset computes it)
+  static int reachOf(double m, double inverseCell) { return int(m * inverseCell + 1e-6) + 1; }
+
+  /// @brief Lay out side^D empty cells (axis 0 fastest) for candidates of spacing g.
   /// @param lo the lattice's lower corner
   /// @param cell the cells' side (length units)
   /// @param side cells per axis
-  void reset(const Vec<D>& lo, double cell, int side) {
+  /// @param g the candidates' spacing (length units): a seed's conflict radius is at most g
+  /// @throw std::invalid_argument if reachOf(g) exceeds kMaxReach
+  void reset(const Vec<D>& lo, double cell, int side, double g) {
     lo_ = lo;
     inverseCell_ = 1 / cell;
     side_ = side;
+    g_ = g;
+    const int reach = reachOf(g, inverseCell_);
+    if (reach > kMaxReach)
+      throw std::invalid_argument("lattice strike: expected a reach in [0, " + std::to_string(kMaxReach) +
+                                  "] cells, got " + std::to_string(reach));
     std::size_t cells = 1;
     for (int k = 0; k < D; ++k) {
       stride_[k] = cells;
@@ -59,7 +73,6 @@ class CandidateLattice {
   /// Whether the cell holds a candidate that no seed has struck out.
   bool live(std::uint32_t cell) const { return live_[cell] != 0; }
   std::size_t stride(int axis) const { return stride_[std::size_t(axis)]; }
-  double inverseCell() const { return inverseCell_; }
 
   /// The row kernels of strikeOut.
   enum class Lanes {
@@ -72,23 +85,17 @@ class CandidateLattice {
     return widest;
   }
 
-  /// @brief Strike out the live candidates p that conflict with a seed at s,
-  /// conflictDistance2(s, p) < m2, in the cells within `reach` cells of s's. The same answers as
-  /// that test to the bit, whatever the kernel: the float lanes decide only where their error
-  /// bound allows, and leave the rest to it (measured on the 10^6 cube: 4 lanes in 10^5).
-  /// @param s the seed (length units; anywhere, also outside the lattice)
-  /// @param m2 the squared conflict radius (conflictRadius2)
-  /// @param reach in cells, at most kMaxReach; no candidate beyond it may be closer than sqrt(m2)
+  /// @brief Strike out the live candidates p that conflict with a seed:
+  /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), in the cells within the reach of
+  /// min(seed.g, g). The same answers as that test to the bit, whatever the kernel: the float
+  /// lanes decide only where their error bound allows, and leave the rest to it (measured on the
+  /// 10^6 cube: 4 lanes in 10^5).
+  /// @param seed the seed (length units; anywhere, also outside the lattice)
   /// @param candidates the candidates, by the index each was placed with
   /// @param lanes the row kernel (widestLanes(); the others only to compare)
-  /// @throw std::invalid_argument if reach is not in [0, kMaxReach]
-  void strikeOut(const Vec<D>& s, double m2, int reach, const SpacedPoint<D>* candidates,
-                 Lanes lanes = widestLanes()) {
-    if (reach < 0 || reach > kMaxReach)
-      throw std::invalid_argument("lattice strike: expected a reach in [0, " + std::to_string(kMaxReach) +
-                                  "] cells, got " + std::to_string(reach));
-    Strike strike{s, m2, candidates};
-    if (!rowsInReach(strike, reach)) return;
+  void strikeOut(const SpacedPoint<D>& seed, const SpacedPoint<D>* candidates, Lanes lanes = widestLanes()) {
+    Strike strike{seed.x, conflictRadius2(seed.g, g_), candidates};
+    if (!rowsInReach(strike, reachOf(std::min(seed.g, g_), inverseCell_))) return;
     if (lanes == Lanes::Avx8)
       strikeRowsAvx8(strike);
     else
@@ -239,6 +246,7 @@ class CandidateLattice {
   Vec<D> lo_{};
   double inverseCell_ = 1;
   int side_ = 0;
+  double g_ = 0;                                ///< the candidates' spacing
   std::array<std::size_t, D> stride_{};
   std::vector<std::uint8_t> live_;              ///< per cell: 1 while it holds a candidate not struck out
   std::array<std::vector<float>, D> units_;     ///< per cell: its candidate in cells from lo_

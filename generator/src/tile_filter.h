@@ -266,7 +266,7 @@ class TileFilter {
     drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     if (lattice) {
-      filterLattice(tile, *lattice, tileBox, gTop, seedsOf, scratch, work, t0);
+      filterLattice(tile, tileBox, gTop, seedsOf, scratch, work, t0);
       work.lattice = true;
       inRegionOrder(tileBox, scratch);
       return work;
@@ -299,19 +299,11 @@ class TileFilter {
 
  private:
   /// A tile of one g whose leaves are all of one level: its stratified cells form a lattice of
-  /// side^D cells, one candidate at most in each.
+  /// side^D cells, one candidate at most in each (scratch.cells).
   struct Lattice {
     int leafLevel;
     ICoord<D> firstLeaf;  ///< the tile's first leaf coordinates at leafLevel
-    double inverseCell;   ///< 1 / the cells' side
-    double g;             ///< the tile's spacing
-    int reach;            ///< reachOf(g)
   };
-
-  /// A candidate k cells away along an axis is more than (k - 1) cells away, so none beyond
-  /// R = floor(m / cell) + 1 cells is closer than m (a millionth of a cell of slack for the
-  /// rounding of a point's cell).
-  static int reachOf(double m, const Lattice& l) { return int(m * l.inverseCell + 1e-6) + 1; }
 
   /// The tile's lattice when all its leaves have one level (g is constant over it); nullopt else.
   /// Lays out scratch's cells for it.
@@ -325,13 +317,11 @@ class TileFilter {
     l.leafLevel = level;
     const int leavesPerAxis = 1 << (level - tileLevel_);
     const int side = leavesPerAxis * oversampling_;
-    l.inverseCell = double(side) / (tileBox.hi[0] - tileBox.lo[0]);
     for (int k = 0; k < D; ++k) l.firstLeaf[k] = tc[k] * std::uint32_t(leavesPerAxis);
-    l.g = g;
-    l.reach = reachOf(g, l);
     // Leaves much smaller than g (refined for another reason) would make every scan long.
-    if (l.reach > CandidateLattice<D>::kMaxReach) return std::nullopt;
-    scratch.cells.reset(tileBox.lo, (tileBox.hi[0] - tileBox.lo[0]) / double(side), side);
+    const double cell = (tileBox.hi[0] - tileBox.lo[0]) / double(side);
+    if (CandidateLattice<D>::reachOf(g, 1 / cell) > CandidateLattice<D>::kMaxReach) return std::nullopt;
+    scratch.cells.reset(tileBox.lo, cell, side, g);
     // Stratified cell j of a leaf: its digits along the axes as in cellOffsets_.
     scratch.latticeOffsets.assign(std::size_t(cellsPerLeaf_), 0);
     for (int j = 0; j < cellsPerLeaf_; ++j)
@@ -356,8 +346,7 @@ class TileFilter {
   /// instead of a query per candidate (about 13 per seed), most of which find a conflict only
   /// after several cells.
   template <class SeedsOf>
-  void filterLattice(const Tile& tile, const Lattice& lattice, const AABB<D>& tileBox, double haloWidth,
-                     const SeedsOf& seedsOf,
+  void filterLattice(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     scratch.order.resize(scratch.drawn.size());
     inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
@@ -365,7 +354,7 @@ class TileFilter {
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
     gatherHalo(tile, tileBox, haloWidth, seedsOf, scratch.halo);
-    for (const SpacedPoint<D>& s : scratch.halo) strikeOut(s, lattice, scratch);
+    for (const SpacedPoint<D>& s : scratch.halo) scratch.cells.strikeOut(s, scratch.drawn.data());
     work.haloSeeds = scratch.halo.size();
     auto t2 = std::chrono::steady_clock::now();
     work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
@@ -374,14 +363,9 @@ class TileFilter {
     for (const std::uint32_t i : scratch.order) {
       if (!scratch.cells.live(scratch.cellOf[i])) continue;
       scratch.accepted.push_back(scratch.drawn[i]);
-      strikeOut(scratch.drawn[i], lattice, scratch);
+      scratch.cells.strikeOut(scratch.drawn[i], scratch.drawn.data());
     }
     work.secondsSelect = secondsSince(t2);
-  }
-
-  /// Strike out the live candidates that conflict with seed s (CandidateLattice::strikeOut).
-  static void strikeOut(const SpacedPoint<D>& s, const Lattice& l, FilterScratch<D>& scratch) {
-    scratch.cells.strikeOut(s.x, conflictRadius2(s.g, l.g), reachOf(std::min(s.g, l.g), l), scratch.drawn.data());
   }
 
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
