@@ -82,8 +82,8 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
           [&](std::size_t i) {
             FilterScratch<D>& local = scratch.local();
             work[list[i]] = filter.filter(tiles[list[i]], *tree, seedsOf, local);
-            seeds[list[i]] = local.pool.keep(local.accepted.data(), local.accepted.data() + local.accepted.size());
-            seeds[list[i]].regionStart = local.acceptedRegions;
+            seeds[list[i]] =
+                local.acceptedAt(local.pool.keep(local.accepted.data(), local.accepted.data() + local.accepted.size()));
           },
           tbb::simple_partitioner());
     });

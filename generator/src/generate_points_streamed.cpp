@@ -247,7 +247,7 @@ class BlockStream {
               work[i] = filter_.filter(*tile, *blocks_[b].tree, seedsOf, local);
               FilteredTile& out = filtered_.find(tile->code)->second;
               out.seeds.assign(local.accepted.begin(), local.accepted.end());
-              out.view = {out.seeds.data(), out.seeds.size(), local.acceptedRegions};
+              out.view = local.acceptedAt(out.seeds.data());
             },
             tbb::simple_partitioner());
       });

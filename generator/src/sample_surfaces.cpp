@@ -496,16 +496,16 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
     // sorted, not the candidates (measured at 10^6 seeds, min of 7: the tiles' filter 21.8 -> 20.4 ms).
     std::vector<std::uint64_t>& order = orders.local();
     order.resize(tile.end - tile.begin);
-    for (std::size_t k = tile.begin; k < tile.end; ++k)
-      order[k - tile.begin] = std::uint64_t(candidates[k].priority) << 32 | (k - tile.begin);
-    std::sort(order.begin(), order.end());
     AABB<3> box;
     double gLo = candidates[tile.begin].g, gTop = gLo;
     for (std::size_t k = tile.begin; k < tile.end; ++k) {
-      box.extend(candidates[k].x);
-      gLo = std::min(gLo, candidates[k].g);
-      gTop = std::max(gTop, candidates[k].g);
+      const Candidate& c = candidates[k];
+      order[k - tile.begin] = std::uint64_t(c.priority) << 32 | (k - tile.begin);
+      box.extend(c.x);
+      gLo = std::min(gLo, c.g);
+      gTop = std::max(gTop, c.g);
     }
+    std::sort(order.begin(), order.end());
     TileSeedGrid<3>& index = grids.local();
     index.reset(gTop);
     index.announce(box, gLo, gTop, tile.end - tile.begin);

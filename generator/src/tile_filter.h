@@ -48,6 +48,14 @@ struct Tile {
 template <int D>
 constexpr int kTileRegions = D == 3 ? 27 : 9;
 
+/// The index of the region of these slabs (each 0, 1 or 2).
+template <int D>
+int tileRegion(const std::array<int, D>& slab) {
+  int region = 0;
+  for (int k = D - 1; k >= 0; --k) region = 3 * region + slab[std::size_t(k)];
+  return region;
+}
+
 /// The seeds a tile accepted (in memory: in a worker's SeedPool; streamed: in the tile's own
 /// vector), by region of the tile and in each in the order it accepted them: a neighbour's halo
 /// reads only the regions near it.
@@ -75,7 +83,7 @@ class SeedPool {
 
   /// Copy [first, last) into the pool; the copy stays valid as long as the pool.
   /// @throw std::bad_alloc if the system refuses the memory
-  TileSeeds<D> keep(const SpacedPoint<D>* first, const SpacedPoint<D>* last) {
+  const SpacedPoint<D>* keep(const SpacedPoint<D>* first, const SpacedPoint<D>* last) {
     const std::size_t n = std::size_t(last - first);
     if (n > room_) {
       const std::size_t bytes = (n * sizeof(SpacedPoint<D>) / kHugePage + 1) * kHugePage;
@@ -87,7 +95,7 @@ class SeedPool {
     SpacedPoint<D>* copy = std::uninitialized_copy(first, last, next_) - n;
     next_ += n;
     room_ -= n;
-    return {copy, n};
+    return copy;
   }
 
  private:
@@ -192,6 +200,9 @@ struct FilterScratch {
   std::vector<std::uint32_t> latticeOffsets;  ///< per stratified cell of a leaf: its offset from the leaf's first
   TileSeedGrid<D> seeds;
   SeedPool<D> pool;                     ///< in memory: the seeds of the worker's tiles, until the merge
+
+  /// The view of a copy of accepted (its regions too).
+  TileSeeds<D> acceptedAt(const SpacedPoint<D>* copy) const { return {copy, accepted.size(), acceptedRegions}; }
 };
 
 /// The oversampling and the greedy filter of one tile at a time. A tile's seeds depend only on
@@ -259,10 +270,10 @@ class TileFilter {
     const double gTop = scale_ * g.hi;
     // A constant field has tight bounds: then no candidate needs field.value().
     const double constantG = g.lo == g.hi ? scale_ * g.lo : 0;
-    scratch.seeds.reset(gTop);
     const std::optional<Lattice> lattice = latticeSelection_ && constantG > 0
                                                ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
                                                : std::nullopt;
+    if (!lattice) scratch.seeds.reset(gTop);  // a lattice tile needs no seed grid
     drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     if (lattice) {
@@ -467,9 +478,9 @@ class TileFilter {
     scratch.regionOf.resize(n);
     const double thirds = 3 / (tileBox.hi[0] - tileBox.lo[0]);
     for (std::size_t i = 0; i < n; ++i) {
-      int region = 0;
-      for (int k = D - 1; k >= 0; --k)
-        region = 3 * region + std::clamp(int((scratch.accepted[i].x[k] - tileBox.lo[k]) * thirds), 0, 2);
+      std::array<int, D> slab;
+      for (int k = 0; k < D; ++k) slab[k] = std::clamp(int((scratch.accepted[i].x[k] - tileBox.lo[k]) * thirds), 0, 2);
+      const int region = tileRegion<D>(slab);
       scratch.regionOf[i] = std::uint8_t(region);
       ++regions[std::size_t(region) + 1];
     }
@@ -513,8 +524,7 @@ class TileFilter {
       }
       std::array<int, D> slab = slabLo;
       while (true) {
-        int region = 0;
-        for (int k = D - 1; k >= 0; --k) region = 3 * region + slab[k];
+        const int region = tileRegion<D>(slab);
         const SpacedPoint<D>* first = neighbour->data + neighbour->regionStart[std::size_t(region)];
         const SpacedPoint<D>* last = neighbour->data + neighbour->regionStart[std::size_t(region) + 1];
         std::size_t kept = out.size();
