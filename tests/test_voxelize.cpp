@@ -604,9 +604,80 @@ TEST(Voxelize, DeepInsideReadsReach) {
   EXPECT_EQ(grid->distance(v3(0, 0, 0)), grid->reach());
   EXPECT_LT(sampleSignedDistance(*grid, v3(0, 0, 0)), 0);
   EXPECT_NEAR(grid->distance(v3(0.95, 0, 0)), 0.05, 0.05);
-  // Lower bound over a box is sound on the samples.
-  const AABB<3> b{v3(0.8, -0.1, -0.1), v3(0.9, 0.1, 0.1)};
-  EXPECT_LE(grid->lowerBound(b), grid->distance(v3(0.9, 0.1, 0.1)));
+}
+
+/// The grid's bounds of distance() over the box, and the default's (centre and sqrt(3)).
+struct BoxBounds {
+  double lo, hi, defaultLo, defaultHi;
+};
+
+BoxBounds boundsOf(const BoundaryDistance<3>& grid, const AABB<3>& box) {
+  BoxBounds b;
+  grid.bounds(box, b.lo, b.hi);
+  grid.BoundaryDistance<3>::bounds(box, b.defaultLo, b.defaultHi);
+  return b;
+}
+
+TEST(Voxelize, BoundsOverBoxesHoldTheSampledDistances) {
+  // Random boxes from a tenth of a voxel to a third of the domain, across the band, deep inside
+  // and outside, over boxes minus spheres and unions of boxes (analytic and rebuilt bands): every
+  // distance() sampled in the box (a 7^3 lattice with its corners, and random points) lies in
+  // the bounds, which are never looser than the default's.
+  std::mt19937_64 rng(83);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double voxel = 0.025;
+  for (int t = 0; t < 6; ++t) {
+    const V3 lo = v3(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+    const V3 hi = v3(0.6 + 0.4 * u(rng), 0.6 + 0.4 * u(rng), 0.6 + 0.4 * u(rng));
+    const CsgNode<3> root =
+        t % 2 ? op(CsgOp::Difference, {box(lo, hi), sphere(v3(u(rng), u(rng), u(rng)), 0.1 + 0.2 * u(rng))})
+              : op(CsgOp::Union, {box(lo, hi), box(v3(0.4, 0.4, 0.4), v3(1.2, 0.7 + 0.3 * u(rng), 0.9))});
+    const CsgDomain<3> dom(root);
+    VoxelizeOptions o;
+    o.voxelSize = voxel;
+    o.bandWidth = 4 * voxel;
+    const auto grid = voxelizeDomain(dom, o);
+    SCOPED_TRACE("scene " + std::to_string(t));
+    int tighter = 0;
+    for (int k = 0; k < 300; ++k) {
+      const double side = voxel * std::pow(10.0, -1 + 2.6 * u(rng));
+      const V3 c = v3(-0.2 + 1.5 * u(rng), -0.2 + 1.5 * u(rng), -0.2 + 1.5 * u(rng));
+      const AABB<3> b{c, c + v3(side, side * (0.5 + u(rng)), side * (0.5 + u(rng)))};
+      const BoxBounds bb = boundsOf(*grid, b);
+      ASSERT_LE(bb.lo, bb.hi);
+      EXPECT_GE(bb.lo, bb.defaultLo);
+      EXPECT_LE(bb.hi, bb.defaultHi);
+      tighter += bb.lo > bb.defaultLo + voxel;
+      auto check = [&](const V3& x) {
+        const double d = grid->distance(x);
+        EXPECT_GE(d, bb.lo) << "box side " << side << " at " << x[0] << "," << x[1] << "," << x[2];
+        EXPECT_LE(d, bb.hi) << "box side " << side << " at " << x[0] << "," << x[1] << "," << x[2];
+      };
+      for (int i = 0; i <= 6; ++i)
+        for (int j = 0; j <= 6; ++j)
+          for (int l = 0; l <= 6; ++l)
+            check(b.lo + v3(i / 6.0 * (b.hi[0] - b.lo[0]), j / 6.0 * (b.hi[1] - b.lo[1]), l / 6.0 * (b.hi[2] - b.lo[2])));
+      for (int i = 0; i < 50; ++i)
+        check(b.lo + v3(u(rng) * (b.hi[0] - b.lo[0]), u(rng) * (b.hi[1] - b.lo[1]), u(rng) * (b.hi[2] - b.lo[2])));
+    }
+    EXPECT_GT(tighter, 10);  // the grid's samples decide for boxes of a few voxels and more
+  }
+}
+
+TEST(Voxelize, BoundsFarFromTheBoundaryReadReach) {
+  // A box of the band's size deep inside: the default (centre's distance, reach, less sqrt(3)
+  // half-diagonals) finds nothing; the samples, all at reach, bound the distance exactly.
+  const CsgDomain<3> dom(box(v3(-1, -1, -1), v3(1, 1, 1)));
+  VoxelizeOptions o;
+  o.voxelSize = 0.05;
+  o.bandWidth = 0.1;
+  const auto grid = voxelizeDomain(dom, o);
+  const BoxBounds deep = boundsOf(*grid, AABB<3>{v3(-0.3, -0.3, -0.3), v3(0.3, 0.3, 0.3)});
+  EXPECT_EQ(deep.defaultLo, 0);
+  EXPECT_NEAR(deep.lo, grid->reach(), 2e-6 * grid->reach());  // kRounding
+  EXPECT_EQ(deep.hi, grid->reach());
+  // Across the boundary the samples change sign: nothing above 0.
+  EXPECT_EQ(boundsOf(*grid, AABB<3>{v3(0.9, 0, 0), v3(1.1, 0.1, 0.1)}).lo, 0);
 }
 
 TEST(Voxelize, SmallSphereBelowNyquistIsStillSeen) {

@@ -387,7 +387,7 @@ class Feature final : public GradedDistance<D, Feature<D, G>, LeafNode<D>> {
 /// Lipschitz: the exact distance to the boundary is 1-Lipschitz, so the term is grading-Lipschitz;
 /// the bound grid approximates that distance and is taken to inherit the constant. (Its
 /// multilinear interpolant has each partial derivative bounded by 1; in the worst case its
-/// gradient norm can reach sqrt(D), which is why BoundaryDistance::lowerBound uses sqrt(D).)
+/// gradient norm can reach sqrt(D), which is why BoundaryDistance's default bounds use sqrt(D).)
 template <int D>
 class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingField<D>> {
   using Base = GradedDistance<D, BoundaryNode<D>, SpacingField<D>>;
@@ -432,10 +432,8 @@ class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingFiel
       hi = kInf;
       return;
     }
-    const double hd = box.halfDiagonal();
-    const double dc = std::min(distance_->distance(box.center()), reach_);
-    lo = std::min(distance_->lowerBound(box), reach_);
-    hi = dc + std::sqrt(double(D)) * hd;
+    distance_->bounds(box, lo, hi);
+    lo = std::max(0.0, std::min(lo, reach_) - kSlack * (lo + maxAbs(box)));
     hi = std::min(reach_, hi + kSlack * (hi + maxAbs(box)));
   }
 

@@ -3,6 +3,9 @@
 ///        feature), independent of how it is computed (an OpenVDB grid in 3D).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include "wellspaced/csg/vec.h"
 
 namespace wellspaced {
@@ -19,12 +22,17 @@ class BoundaryDistance {
   virtual double distance(const Vec<D>& x) const = 0;
   /// Band half-width in length units: distances at or beyond it read as reach().
   virtual double reach() const = 0;
-  /// Sound lower bound of distance() over the closed box. The default uses sqrt(D) as the
-  /// Lipschitz constant: the multilinear interpolant of samples of a 1-Lipschitz function has
-  /// each partial derivative bounded by 1, hence a gradient of norm at most sqrt(D).
-  virtual double lowerBound(const AABB<D>& box) const {
-    const double d = distance(box.center()) - std::sqrt(double(D)) * box.halfDiagonal();
-    return d > 0 ? d : 0;
+  /// @brief Sound bounds lo <= distance(x) <= hi over the closed box, up to the rounding of
+  /// double arithmetic (callers add their slack). The default uses sqrt(D) as the Lipschitz
+  /// constant around the centre's distance: the multilinear interpolant of samples of a
+  /// 1-Lipschitz function has each partial derivative bounded by 1, hence a gradient of norm at
+  /// most sqrt(D). A grid can do better from its samples (see voxelize_openvdb.cpp).
+  /// @param[out] lo, hi length units, 0 <= lo <= hi <= reach()
+  virtual void bounds(const AABB<D>& box, double& lo, double& hi) const {
+    const double centre = distance(box.center());
+    const double spread = std::sqrt(double(D)) * box.halfDiagonal();
+    lo = centre > spread ? centre - spread : 0;
+    hi = std::min(reach(), centre + spread);
   }
 };
 
