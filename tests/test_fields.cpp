@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -416,6 +417,50 @@ void checkBounds(uint64_t seed) {
 
 TEST(Bounds, SoundForAllNodes3D) { checkBounds<3>(11); }
 TEST(Bounds, SoundForAllNodes2D) { checkBounds<2>(12); }
+
+/// overBox: the same bounds as bounds(), and a field equal to the whole, to the bit, in the box;
+/// under min, over boxes of every size, a single term often enough to show the pruning, and a
+/// min of min pruned down to a leaf term.
+template <int D>
+void checkOverBox(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  int pruned = 0, boxes = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    auto cases = catalogue<D>(rng);
+    {
+      std::vector<FieldPtr<D>> inner, outer;
+      inner.push_back(makeConstantField<D>(0.2));
+      inner.push_back(makePointFeature<D>(randVec<D>(rng, 0, 1), 0.004, 0.5));
+      outer.push_back(makeMinField<D>(std::move(inner)));
+      outer.push_back(makeSegmentFeature<D>(randVec<D>(rng, 0, 1), randVec<D>(rng, 0, 1), 0.01, 0.4));
+      cases.push_back({"min(min)", makeMinField<D>(std::move(outer))});
+    }
+    for (auto& c : cases) {
+      for (int k = 0; k < 300; ++k) {
+        const AABB<D> box = randBox<D>(rng);
+        const FieldOverBox<D> over = c.field->overBox(box);
+        const Interval iv = c.field->bounds(box);
+        ASSERT_NE(over.field, nullptr) << c.name;
+        EXPECT_EQ(over.bounds.lo, iv.lo) << c.name;
+        EXPECT_EQ(over.bounds.hi, iv.hi) << c.name;
+        if (c.name.rfind("min", 0) == 0) {
+          ++boxes;
+          pruned += over.field != c.field.get();
+        }
+        for (int i = 0; i < 40 + (1 << D); ++i) {
+          const Vec<D> x = i < (1 << D) ? corner(box, i) : randIn(rng, box);
+          ASSERT_EQ(over.field->value(x), c.field->value(x)) << c.name << " D=" << D;
+        }
+      }
+    }
+  }
+  std::printf("overBox D=%d: %d of %d boxes under min pruned\n", D, pruned, boxes);
+  EXPECT_GT(pruned, boxes / 10) << "of " << boxes << " boxes under min";
+  EXPECT_LT(pruned, boxes) << "of " << boxes << " boxes under min";
+}
+
+TEST(OverBox, EqualsTheWholeFieldInTheBox3D) { checkOverBox<3>(13); }
+TEST(OverBox, EqualsTheWholeFieldInTheBox2D) { checkOverBox<2>(14); }
 
 TEST(Bounds, ExactWhereEasy) {
   // point: [max(size, g*distanceTo), max(size, g*farthest)]

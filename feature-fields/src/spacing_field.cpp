@@ -497,6 +497,29 @@ class MinNode final : public SpacingField<D> {
     }
     return r;
   }
+  /// A child whose lower bound exceeds the least upper bound lies above the child of that bound
+  /// everywhere in the box; when only one child is left, the min returns its value exactly. The
+  /// children go through overBox in turn, so a min under a min is pruned too. (Measured on
+  /// bench/run's graded scene, 1 thread, min of 12 interleaved runs: drawing the candidates of
+  /// its graded tiles, 0.328 -> 0.314 s; the boundary grid's reads stay.)
+  FieldOverBox<D> overBox(const AABB<D>& box) const override {
+    constexpr std::size_t kMostChildren = 8;  // more: the bounds alone
+    if (children_.size() > kMostChildren) return {bounds(box), this};
+    std::array<FieldOverBox<D>, kMostChildren> over;
+    Interval r{kInf, kInf};
+    for (size_t i = 0; i < children_.size(); ++i) {
+      over[i] = children_[i]->overBox(box);
+      r.lo = std::min(r.lo, over[i].bounds.lo);
+      r.hi = std::min(r.hi, over[i].bounds.hi);
+    }
+    const SpacingField<D>* decides = nullptr;
+    for (size_t i = 0; i < children_.size(); ++i) {
+      if (over[i].bounds.lo > r.hi) continue;
+      if (decides) return {r, this};
+      decides = over[i].field;
+    }
+    return {r, decides ? decides : this};
+  }
   /// Lemma 2 of the paper, restricted to the children that can attain the minimum in the box:
   /// a child whose lower bound exceeds another child's upper bound is above it everywhere.
   double lipschitz(const AABB<D>& box) const override {

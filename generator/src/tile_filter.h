@@ -414,9 +414,11 @@ class TileFilter {
       // Where the field's bounds are tight over the leaf (a constant term decides the min), g
       // is known without evaluating it at each candidate.
       double leafG = constantG;
+      const SpacingField<D>* leafField = &field_;  // the part of the formula that decides g in the leaf
       if (leafG == 0) {
-        const Interval b = field_.bounds(box);
-        if (b.lo == b.hi) leafG = scale_ * b.lo;
+        const FieldOverBox<D> over = field_.overBox(box);
+        if (over.bounds.lo == over.bounds.hi) leafG = scale_ * over.bounds.lo;
+        leafField = over.field;
       }
       const std::size_t first = n;
       const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
@@ -431,7 +433,7 @@ class TileFilter {
         if (!leaf.inside && !domain_.contains(x)) continue;
         double gx = leafG;
         if (leafG == 0) {
-          gx = scale_ * field_.value(x);
+          gx = scale_ * leafField->value(x);
           gLo = n == first ? gx : std::min(gLo, gx);
           gHi = std::max(gHi, gx);
         }

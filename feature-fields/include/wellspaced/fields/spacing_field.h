@@ -23,6 +23,16 @@ struct Interval {
   double hi = 0;
 };
 
+template <int D>
+class SpacingField;
+
+/// A field over a box: its bounds there, and a field equal to it at every point of the box.
+template <int D>
+struct FieldOverBox {
+  Interval bounds;
+  const SpacingField<D>* field = nullptr;
+};
+
 /// A spacing field: a positive length at every point. All methods are thread-safe (const).
 template <int D>
 class SpacingField {
@@ -33,6 +43,11 @@ class SpacingField {
   virtual double value(const Vec<D>& x) const = 0;
   /// Sound bounds of value() over the closed box: lo <= value(x) <= hi for every x in box.
   virtual Interval bounds(const AABB<D>& box) const = 0;
+  /// @brief bounds(box), and the part of the formula that decides value() over the closed box:
+  /// a field whose value() equals this one's, to the bit, at every point of the box (under
+  /// `min`, the one term whose lower bound is below the others' upper bounds, when there is
+  /// one). It lives as long as this field. The default: bounds(box) and this field.
+  virtual FieldOverBox<D> overBox(const AABB<D>& box) const { return {bounds(box), this}; }
   /// Sound Lipschitz constant of value() restricted to the closed box. Under `min`, a child that
   /// provably never attains the minimum in the box does not count.
   virtual double lipschitz(const AABB<D>& box) const = 0;
