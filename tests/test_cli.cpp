@@ -116,6 +116,7 @@ TEST_F(Cli, StreamWritesTheSameFilesAndReport) {
     j.erase("seconds");
     j.erase("threads");
     j["boundary"].erase("seconds");
+    j["filter"].erase("cpu_seconds");
     return j;
   };
   for (const char* ext : {"ply", "xyz"}) {
@@ -166,6 +167,28 @@ TEST_F(Cli, ReportHasTheSpecKeysAndQuietIsSilent) {
   }
   EXPECT_EQ(lines, r["points"].get<std::size_t>());
   EXPECT_GT(r["candidates"].get<double>(), r["points"].get<double>());
+  // The filter's split: the lattice tiles' candidates among all, and the workers' thread seconds.
+  const auto& filter = r["filter"];
+  EXPECT_LE(filter["lattice_candidates"].get<double>(), r["candidates"].get<double>());
+  EXPECT_LE(filter["lattice_tiles"].get<double>(), filter["tiles"].get<double>());
+  double threadSeconds = 0;
+  for (const char* part : {"candidates", "halo", "select"}) {
+    EXPECT_GE(filter["cpu_seconds"][part].get<double>(), 0) << part;
+    threadSeconds += filter["cpu_seconds"][part].get<double>();
+  }
+  EXPECT_GT(threadSeconds, 0);
+}
+
+TEST_F(Cli, ReportCountsTheLatticeTilesOfAUniformCube) {
+  // One g everywhere: every tile whose leaves share a level goes through its lattice.
+  const fs::path report = dir_ / "r.json";
+  ASSERT_EQ(run("generate " + example("uniform-cube.json") + " -q -o " + (dir_ / "s.ply").string() + " --report " +
+                report.string())
+                .code,
+            0);
+  const auto r = nlohmann::json::parse(readFile(report));
+  EXPECT_GT(r["filter"]["lattice_tiles"].get<double>(), 0.9 * r["filter"]["tiles"].get<double>());
+  EXPECT_GT(r["filter"]["lattice_candidates"].get<double>(), 0.9 * r["candidates"].get<double>());
 }
 
 TEST_F(Cli, PlyIsReadByAnIndependentReader) {

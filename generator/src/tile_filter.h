@@ -172,6 +172,7 @@ inline OctreeOptions treeOptionsOf(const PointGenerationOptions& options) {
 /// Add a tile's counts and thread seconds to the generation's.
 inline void addTileWork(PointGenerationStats& stats, const TileWork& w) {
   stats.latticeTiles += w.lattice;
+  stats.latticeCandidates += w.lattice ? w.candidates : 0;
   stats.candidates += w.candidates;
   stats.haloSeeds += w.haloSeeds;
   stats.cpuSecondsCandidates += w.secondsCandidates;

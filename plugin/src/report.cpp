@@ -63,6 +63,12 @@ std::string reportToJson(const Report& r) {
                  {"candidates_per_point", r.points ? double(g.candidates) / double(r.points) : 0.0},
                  {"tiles", g.tiles},
                  {"lattice_tiles", g.latticeTiles},
+                 {"lattice_candidates", g.latticeCandidates},
+                 // Thread seconds summed over the workers: drawing and ordering the candidates,
+                 // loading the neighbours' seeds, the greedy selection.
+                 {"cpu_seconds", {{"candidates", g.cpuSecondsCandidates},
+                                  {"halo", g.cpuSecondsHalo},
+                                  {"select", g.cpuSecondsSelect}}},
                  {"tile_level", g.tileLevel},
                  {"max_spacing", g.maxSpacing}};
   return j.dump(2) + "\n";

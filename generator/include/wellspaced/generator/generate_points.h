@@ -44,6 +44,7 @@ struct PointGenerationStats {
   std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
   std::uint64_t tiles = 0;               ///< tiles of the parallel filter
   std::uint64_t latticeTiles = 0;        ///< of which selected through their lattice of cells
+  std::uint64_t latticeCandidates = 0;   ///< the candidates of those tiles
   int tileLevel = 0;
   std::uint64_t blocks = 0;              ///< streamed only: octree blocks filtered one after the other
   std::uint64_t haloSeeds = 0;           ///< seeds loaded from neighbour tiles (and fixed ones), summed over tiles
