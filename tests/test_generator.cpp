@@ -2,6 +2,7 @@
 // (2 + alpha_g)-sample), checked independently of the generator's own conflict search.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <random>
@@ -14,6 +15,7 @@
 #include "wellspaced/generator/sample_sharp_features.h"
 #include "../generator/src/candidate_lattice.h"
 #include "../generator/src/seed_index.h"
+#include "../generator/src/sort_distinct_keys.h"
 
 namespace wellspaced {
 namespace {
@@ -876,6 +878,30 @@ void checkLatticeStrikes(std::uint64_t seed) {
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "lattice strike: expected a reach in [0, 3] cells, got 4");
+  }
+}
+
+TEST(SortDistinctKeys, SortsAsStdSortDoes) {
+  // The filters' keys (priority << 32 | place): hashed priorities, a few repeated ones (ties
+  // broken by place), and priorities crowded into one top bucket (the std::sort fallback).
+  std::mt19937_64 rng(47);
+  std::vector<std::uint64_t> scratch;
+  std::vector<std::uint32_t> counts;
+  for (int t = 0; t < 300; ++t) {
+    const std::size_t n = std::size_t(rng() % 5000);
+    const int kind = t % 3;
+    std::vector<std::uint64_t> keys(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t priority = rng() >> 32;
+      if (kind == 1) priority %= 7;
+      if (kind == 2) priority = 0xfff00000u | (priority & 0xfffffu);
+      keys[i] = priority << 32 | i;
+    }
+    std::shuffle(keys.begin(), keys.end(), rng);
+    std::vector<std::uint64_t> expected = keys;
+    std::sort(expected.begin(), expected.end());
+    sortDistinctKeys(keys, scratch, counts);
+    ASSERT_EQ(keys, expected) << "case " << t << ", " << n << " keys";
   }
 }
 

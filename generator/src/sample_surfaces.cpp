@@ -15,6 +15,7 @@
 
 #include "format_count.h"
 #include "seed_index.h"
+#include "sort_distinct_keys.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/random.h"
@@ -490,7 +491,8 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
   // 4x faster than a hashed grid per level).
   tbb::enumerable_thread_specific<TileSeedGrid<3>> grids;
   tbb::enumerable_thread_specific<std::vector<SpacedPoint<3>>> halos;
-  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> orders;
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> orders, sortScratch;
+  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> sortCounts;
   auto filterTile = [&](Tile& tile) {
     // The tile's candidates by priority, ties in generation order: unique keys (priority, place)
     // sorted, not the candidates (measured at 10^6 seeds, min of 7: the tiles' filter 21.8 -> 20.4 ms).
@@ -505,7 +507,7 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
       gLo = std::min(gLo, c.g);
       gTop = std::max(gTop, c.g);
     }
-    std::sort(order.begin(), order.end());
+    sortDistinctKeys(order, sortScratch.local(), sortCounts.local());
     TileSeedGrid<3>& index = grids.local();
     index.reset(gTop);
     index.announce(box, gLo, gTop, tile.end - tile.begin);
