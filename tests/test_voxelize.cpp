@@ -595,12 +595,17 @@ TEST(Voxelize, ThinSlabInsideBandLimitedByDomain) {
   EXPECT_GT(r.inBand, 0);
 }
 
-TEST(Voxelize, DeepInsideReadsReach) {
+/// The grid of the cube [-1, 1]^3: voxel 0.05, band 0.1.
+std::shared_ptr<const BoundaryDistance<3>> cubeGrid() {
   const CsgDomain<3> dom(box(v3(-1, -1, -1), v3(1, 1, 1)));
   VoxelizeOptions o;
   o.voxelSize = 0.05;
   o.bandWidth = 0.1;
-  const auto grid = voxelizeDomain(dom, o);
+  return voxelizeDomain(dom, o);
+}
+
+TEST(Voxelize, DeepInsideReadsReach) {
+  const auto grid = cubeGrid();
   EXPECT_EQ(grid->distance(v3(0, 0, 0)), grid->reach());
   EXPECT_LT(sampleSignedDistance(*grid, v3(0, 0, 0)), 0);
   EXPECT_NEAR(grid->distance(v3(0.95, 0, 0)), 0.05, 0.05);
@@ -667,11 +672,7 @@ TEST(Voxelize, BoundsOverBoxesHoldTheSampledDistances) {
 TEST(Voxelize, BoundsFarFromTheBoundaryReadReach) {
   // A box of the band's size deep inside: the default (centre's distance, reach, less sqrt(3)
   // half-diagonals) finds nothing; the samples, all at reach, bound the distance exactly.
-  const CsgDomain<3> dom(box(v3(-1, -1, -1), v3(1, 1, 1)));
-  VoxelizeOptions o;
-  o.voxelSize = 0.05;
-  o.bandWidth = 0.1;
-  const auto grid = voxelizeDomain(dom, o);
+  const auto grid = cubeGrid();
   const BoxBounds deep = boundsOf(*grid, AABB<3>{v3(-0.3, -0.3, -0.3), v3(0.3, 0.3, 0.3)});
   EXPECT_EQ(deep.defaultLo, 0);
   EXPECT_NEAR(deep.lo, grid->reach(), 2e-6 * grid->reach());  // kRounding
