@@ -28,12 +28,15 @@ inline void adviseHugePages(const void* data, std::size_t bytes) {
 #endif
 }
 
-/// Room for n elements in v, advised onto huge pages when that is at least 4 MiB (smaller
-/// buffers mostly come from memory the allocator has touched already).
+/// Room for n elements in v, advised onto huge pages when that is at least one huge page (2 MiB;
+/// smaller buffers mostly come from memory the allocator has touched already). Measured on the
+/// 10^5 cube with 2 threads, 12 interleaved runs: from 4 MiB to 2 MiB the octree's median went
+/// 10.6 -> 5.3 ms (its levels of 2-4 MiB faulted 4 KiB pages from both threads at once; with 1
+/// thread it takes 5.0 ms either way), the 10^6 cube and the graded scene did not change.
 template <class T>
 void reserveLarge(std::vector<T>& v, std::size_t n) {
   v.reserve(n);
-  if (n * sizeof(T) >= (std::size_t{1} << 22)) adviseHugePages(v.data(), n * sizeof(T));
+  if (n * sizeof(T) >= (std::size_t{1} << 21)) adviseHugePages(v.data(), n * sizeof(T));
 }
 
 }  // namespace wellspaced
