@@ -13,6 +13,7 @@
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/sample_sharp_features.h"
+#include "../generator/src/candidate_buckets.h"
 #include "../generator/src/candidate_lattice.h"
 #include "../generator/src/seed_index.h"
 #include "../generator/src/sort_distinct_keys.h"
@@ -683,10 +684,10 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
 }
 
 /// Random scenes, with constant spacing and with the random formulas (whose constant parts have
-/// lattice tiles too), selected through the lattices and through the seed grid alone: the same
-/// seeds to the bit.
+/// lattice tiles too), selected by strike-out (lattices and buckets) and through the seed grid
+/// alone: the same seeds to the bit.
 template <int D>
-void compareLatticeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) {
+void compareStrikeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) {
   std::uint64_t latticeTiles = 0, otherTiles = 0;
   for (std::uint64_t s = firstSeed; s < firstSeed + 12; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
@@ -701,7 +702,7 @@ void compareLatticeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) 
       o.seed = 11 + s;
       o.threads = 2;
       const PointGenerationResult<D> lattice = generateWellSpacedPoints(domain, *field, scale, o);
-      o.latticeSelection = false;
+      o.strikeSelection = false;
       const PointGenerationResult<D> grid = generateWellSpacedPoints(domain, *field, scale, o);
       EXPECT_EQ(grid.stats.latticeTiles, 0u);
       latticeTiles += lattice.stats.latticeTiles;
@@ -713,9 +714,9 @@ void compareLatticeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) 
   EXPECT_GT(otherTiles, 100u);
 }
 
-TEST(Generator, LatticeSelectionGivesTheSeedGridsSeeds3D) { compareLatticeSelectionOnRandomScenes<3>(90, 0.06); }
+TEST(Generator, StrikeSelectionGivesTheSeedGridsSeeds3D) { compareStrikeSelectionOnRandomScenes<3>(90, 0.06); }
 
-TEST(Generator, LatticeSelectionGivesTheSeedGridsSeeds2D) { compareLatticeSelectionOnRandomScenes<2>(120, 0.015); }
+TEST(Generator, StrikeSelectionGivesTheSeedGridsSeeds2D) { compareStrikeSelectionOnRandomScenes<2>(120, 0.015); }
 
 TEST(StreamedGenerator, EqualsInMemoryOnRandomScenes3D) { compareStreamedOnRandomScenes<3>(40, 0.07); }
 
@@ -904,6 +905,67 @@ TEST(SortDistinctKeys, SortsAsStdSortDoes) {
     ASSERT_EQ(keys, expected) << "case " << t << ", " << n << " keys";
   }
 }
+
+// The buckets' strike-out answers what the conflict test answers for every candidate: graded
+// candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
+// to round, seeds inside and around them, above and below their g, and a third at a candidate's
+// conflict distance, give or take rounding.
+template <int D>
+void checkBucketStrikes(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  CandidateBuckets<D> buckets;
+  int conflicts = 0, borderline = 0, classes = 0;
+  for (int round = 0; round < 40; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    const double gTop = 0.01 + 0.2 * u(rng), octaves = 3 * u(rng);
+    Vec<D> lo;
+    for (int k = 0; k < D; ++k) lo[k] = 10 * (u(rng) - 0.5);
+    const double extent = gTop * (1 + 8 * u(rng));
+    std::vector<SpacedPoint<D>> candidates(std::size_t(rng() % 3000));
+    double gLow = gTop;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const double spread = i % 4 == 0 ? 0.1 : 1;  // a quarter clustered near the lower corner
+      for (int k = 0; k < D; ++k) candidates[i].x[k] = lo[k] + extent * spread * u(rng);
+      candidates[i].g = gTop * std::exp2(-octaves * u(rng));
+      gLow = std::min(gLow, candidates[i].g);
+    }
+    classes += int(std::log2(gTop / gLow)) + 1;
+    buckets.reset(candidates.data(), candidates.size(), gTop);
+    std::vector<bool> live(candidates.size(), true);
+    for (int strike = 0; strike < 60; ++strike) {
+      SpacedPoint<D> s;
+      s.g = gTop * (0.05 + 2 * u(rng));
+      if (strike % 3 == 0 && !candidates.empty()) {  // at the conflict distance of a candidate
+        const SpacedPoint<D>& p = candidates[rng() % candidates.size()];
+        const double m = std::min(s.g, p.g);
+        Vec<D> direction;
+        for (int k = 0; k < D; ++k) direction[k] = u(rng) - 0.5;
+        s.x = p.x + (m * (1 + (double(rng() % 5) - 2) * 1e-16) / norm(direction)) * direction;
+      } else {
+        for (int k = 0; k < D; ++k) s.x[k] = lo[k] + (extent + 6 * gTop) * u(rng) - 3 * gTop;
+      }
+      buckets.strikeOut(s);
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        const double d2 = conflictDistance2(s.x, candidates[i].x), m2 = conflictRadius2(s.g, candidates[i].g);
+        if (d2 < m2 && live[i]) {
+          live[i] = false;
+          ++conflicts;
+        }
+        borderline += std::abs(d2 - m2) < 1e-9 * m2;
+        ASSERT_EQ(buckets.live(std::uint32_t(i)), live[i]) << "strike " << strike << ", candidate " << i;
+      }
+    }
+  }
+  std::printf("bucket strikes D=%d: %d conflicts, %d at the conflict distance, %d classes in 40 rounds\n", D, conflicts,
+              borderline, classes);
+  EXPECT_GT(conflicts, 2000);
+  EXPECT_GT(borderline, 300);
+  EXPECT_GT(classes, 60);  // more than one class per round on average
+}
+
+TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds3D) { checkBucketStrikes<3>(43); }
+TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds2D) { checkBucketStrikes<2>(44); }
 
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds3D) { checkLatticeStrikes<3>(41); }
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds2D) { checkLatticeStrikes<2>(42); }

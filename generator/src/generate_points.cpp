@@ -55,7 +55,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
 
-  const TileFilter<D> filter(domain, field, scale, L, options.seed, fixed, plan.level, options.latticeSelection);
+  const TileFilter<D> filter(domain, field, scale, L, options.seed, fixed, plan.level, options.strikeSelection);
   const std::vector<Tile> tiles = filter.tilesOf(leaves);
   stats.tiles = tiles.size();
   constexpr int kColours = 1 << D;

@@ -332,7 +332,7 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   }
   stats.blocks = blocks.size();
   const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level,
-                             options.latticeSelection);
+                             options.strikeSelection);
   BlockStream<D> stream(builder, filter, plan.level, blocks, options.threads, sink, stats);
   stream.run(options.progress);
   return stats;

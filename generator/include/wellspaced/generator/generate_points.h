@@ -27,9 +27,11 @@ struct PointGenerationOptions {
   /// halved until they fit, down to the coarsest leaf level; a block holds whole tiles). It
   /// bounds the memory, never changes the points.
   std::uint64_t blockLeaves = std::uint64_t{1} << 22;
-  /// Tiles of one g whose leaves have one level select through their lattice of cells instead
-  /// of the seed grid (faster; the same points): off only to compare the two.
-  bool latticeSelection = true;
+  /// Tiles select by strike-out, each seed striking out the candidates it conflicts with (tiles
+  /// of one g whose leaves have one level through their lattice of cells, the others through
+  /// buckets by class of g), instead of each candidate querying a seed grid: faster, the same
+  /// points. Off only to compare the two.
+  bool strikeSelection = true;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 

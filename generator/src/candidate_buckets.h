@@ -1,0 +1,207 @@
+/// @file candidate_buckets.h
+/// @brief The candidates of a filter tile where g varies, in buckets of a grid per class of g,
+///        and the strike-out of the candidates a seed conflicts with (TileFilter::filterGraded):
+///        the graded tiles' counterpart of candidate_lattice.h.
+#pragma once
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "seed_index.h"
+#include "wellspaced/generator/generate_points.h"
+
+namespace wellspaced {
+
+/// @brief A graded tile's candidates by class of g (class k: g in (gTop 2^-(k+1), gTop 2^-k]),
+/// each class in a grid of buckets of half its largest g, a bucket's candidates contiguous and
+/// a row of buckets along axis 0 too. A seed strikes out the candidates it conflicts with by
+/// scanning, in each class near it, the buckets within min(seed.g, the class's largest g) of it:
+/// at most 2 buckets along each axis.
+template <int D>
+class CandidateBuckets {
+ public:
+  /// @brief Lay out n candidates (length units, g > 0), all live.
+  /// @param gTop an upper bound of their g
+  void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop) {
+    gTop_ = gTop;
+    active_.clear();
+    classOf_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int k = classOf(candidates[i].g);
+      classOf_[i] = std::uint8_t(k);
+      Class& c = classes_[std::size_t(k)];
+      if (c.count == 0) {
+        active_.push_back(k);
+        c.box = AABB<D>{};
+        c.gMax = 0;
+      }
+      ++c.count;
+      c.box.extend(candidates[i].x);
+      c.gMax = std::max(c.gMax, candidates[i].g);
+    }
+    std::size_t buckets = 0;
+    for (const int k : active_) {
+      Class& c = classes_[std::size_t(k)];
+      c.inverseSide = 2 / c.gMax;
+      c.firstBucket = buckets;
+      std::size_t cells = 1;
+      double magnitude = 0;
+      for (int a = 0; a < D; ++a) {
+        c.size[a] = std::uint32_t(std::min((c.box.hi[a] - c.box.lo[a]) * c.inverseSide, kMaxBucketsPerAxis)) + 1;
+        c.stride[a] = cells;
+        cells *= c.size[a];
+        magnitude = std::max({magnitude, std::abs(c.box.lo[a]), std::abs(c.box.hi[a])});
+      }
+      c.slack = 1e-13 * magnitude;
+      buckets += cells;
+    }
+    // A counting sort by (class, bucket): bucket b holds the slots [start_[b], start_[b + 1]).
+    start_.assign(buckets + 1, 0);
+    bucketOf_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Class& c = classes_[classOf_[i]];
+      std::size_t b = c.firstBucket;
+      for (int a = 0; a < D; ++a) b += std::size_t(cellOf(c, a, candidates[i].x[a])) * c.stride[a];
+      bucketOf_[i] = std::uint32_t(b);
+      ++start_[b + 1];
+    }
+    for (std::size_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+    for (auto& axis : coordinates_) axis.resize(n);
+    spacing_.resize(n);
+    slotOf_.resize(n);
+    live_.assign(n, 1);
+    next_.assign(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t slot = next_[bucketOf_[i]]++;
+      for (int a = 0; a < D; ++a) coordinates_[a][slot] = candidates[i].x[a];
+      spacing_[slot] = candidates[i].g;
+      slotOf_[i] = slot;
+    }
+    for (const int k : active_) classes_[std::size_t(k)].count = 0;  // for the next reset
+  }
+
+  /// Whether no seed has struck out candidate i (an index into reset's candidates).
+  bool live(std::uint32_t i) const { return live_[slotOf_[i]] != 0; }
+
+  /// @brief Strike out the candidates p that conflict with the seed:
+  /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), the seed grid's test.
+  /// @param seed the seed (length units; anywhere, also outside the tile)
+  void strikeOut(const SpacedPoint<D>& seed) {
+    for (const int k : active_) {
+      const Class& c = classes_[std::size_t(k)];
+      // No candidate of the class farther than r is in conflict (a hair more for the rounding of
+      // the buckets' coordinates; the exact test decides).
+      const double r = std::min(seed.g, c.gMax) * (1 + 1e-12) + c.slack;
+      std::array<std::uint32_t, D> lo, hi;
+      bool far = false;
+      for (int a = 0; a < D; ++a) {
+        far = far || seed.x[a] + r < c.box.lo[a] || seed.x[a] - r > c.box.hi[a];
+        lo[a] = cellOf(c, a, seed.x[a] - r);
+        hi[a] = cellOf(c, a, seed.x[a] + r);
+      }
+      if (!far) strikeRows(c, lo, hi, seed);
+    }
+  }
+
+ private:
+  static constexpr int kClasses = 40;
+  static constexpr double kMaxBucketsPerAxis = double(std::uint32_t{1} << 20);
+
+  struct Class {
+    std::size_t count = 0;  ///< candidates (during reset)
+    AABB<D> box;            ///< of its candidates
+    double gMax = 0;        ///< their largest g
+    double inverseSide = 1; ///< 1 / a bucket's side, gMax / 2
+    double slack = 0;       ///< absolute widening for the rounding of coordinates this large
+    std::array<std::uint32_t, D> size{};
+    std::array<std::size_t, D> stride{};
+    std::size_t firstBucket = 0;
+  };
+
+  /// The class of g: floor(log2(gTop / g)) clamped, from the exponent bits (as TileSeedGrid's).
+  int classOf(double g) const {
+    const double ratio = gTop_ / g;
+    std::uint64_t bits;
+    std::memcpy(&bits, &ratio, sizeof bits);
+    return std::clamp(int((bits >> 52) & 0x7ff) - 1023, 0, kClasses - 1);
+  }
+  /// The bucket coordinate along axis a of coordinate v, clamped to the class's grid.
+  static std::uint32_t cellOf(const Class& c, int a, double v) {
+    const double t = (v - c.box.lo[a]) * c.inverseSide;
+    return std::uint32_t(std::clamp(t, 0.0, double(c.size[a] - 1)));
+  }
+
+  /// The buckets [lo, hi] of the class, a row along axis 0 (contiguous slots) at a time.
+  void strikeRows(const Class& c, const std::array<std::uint32_t, D>& lo, const std::array<std::uint32_t, D>& hi,
+                  const SpacedPoint<D>& seed) {
+    const bool avx2 = hasAvx2();
+    std::array<std::uint32_t, D> at = lo;
+    while (true) {
+      std::size_t row = c.firstBucket;
+      for (int a = 1; a < D; ++a) row += std::size_t(at[a]) * c.stride[a];
+      const std::uint32_t first = start_[row + lo[0]], last = start_[row + hi[0] + 1];
+      strikeScalar(seed, avx2 ? strikeAvx2(seed, first, last) : first, last);
+      int a = 1;
+      for (; a < D && at[a] == hi[a]; ++a) at[a] = lo[a];
+      if (a >= D) return;
+      ++at[a];
+    }
+  }
+
+  /// The exact test on the slots [first, last), one at a time.
+  void strikeScalar(const SpacedPoint<D>& seed, std::uint32_t first, std::uint32_t last) {
+    for (std::uint32_t s = first; s < last; ++s) {
+      Vec<D> p;
+      for (int a = 0; a < D; ++a) p[a] = coordinates_[a][s];
+      live_[s] &= std::uint8_t(!(conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s])));
+    }
+  }
+
+  /// @brief The same test, 4 slots at a time in AVX2 doubles: the same operations in the same
+  /// order as conflictDistance2 and conflictRadius2 (and no fused multiply-add), hence the same
+  /// answers to the bit. Returns the first slot it left (fewer than 4 before last).
+  [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t first,
+                                                   std::uint32_t last) {
+    std::array<__m256d, D> x;
+    for (int a = 0; a < D; ++a) x[a] = _mm256_set1_pd(seed.x[a]);
+    const __m256d g = _mm256_set1_pd(seed.g);
+    std::uint32_t s = first;
+    for (; s + 4 <= last; s += 4) {
+      __m256d d2 = _mm256_setzero_pd();
+      for (int a = 0; a < D; ++a) {
+        const __m256d d = _mm256_sub_pd(x[a], _mm256_loadu_pd(&coordinates_[a][s]));
+        d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
+      }
+      const __m256d other = _mm256_loadu_pd(&spacing_[s]);  // seed.g < g ? seed.g : g, squared
+      const __m256d m = _mm256_blendv_pd(other, g, _mm256_cmp_pd(g, other, _CMP_LT_OQ));
+      const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m, m), _CMP_LT_OQ));
+      for (int j = 0; j < 4; ++j) live_[s + std::uint32_t(j)] &= std::uint8_t(~(conflict >> j) & 1);
+    }
+    return s;
+  }
+
+  static bool hasAvx2() {
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    return avx2;
+  }
+
+  double gTop_ = 1;
+  std::array<Class, kClasses> classes_{};
+  std::vector<int> active_;              ///< classes with candidates
+  std::vector<std::uint8_t> classOf_;    ///< of candidate i
+  std::vector<std::uint32_t> bucketOf_;  ///< of candidate i
+  std::vector<std::uint32_t> start_;     ///< of bucket b's slots
+  std::vector<std::uint32_t> next_;      ///< the next free slot of each bucket, during reset
+  std::array<std::vector<double>, D> coordinates_;  ///< of the candidates by slot
+  std::vector<double> spacing_;                     ///< their g
+  std::vector<std::uint32_t> slotOf_;    ///< of candidate i
+  std::vector<std::uint8_t> live_;       ///< of slot s
+};
+
+}  // namespace wellspaced
