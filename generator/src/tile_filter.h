@@ -334,68 +334,73 @@ class TileFilter {
     return std::uint32_t(index);
   }
 
-  /// @brief The greedy selection of a lattice tile, without a seed grid: each seed, fixed, of a
-  /// neighbour or accepted, strikes out the candidates it conflicts with in the cells within its
-  /// reach, and a candidate still live when its turn comes is accepted. The same test
-  /// (conflictDistance2 / conflictRadius2) in the same order as the seed grid's queries: the
-  /// same seeds, to the bit. A seed costs a scan of (2R + 1)^D cells at most (R = 2 at L = 2)
-  /// instead of a query per candidate (about 13 per seed), most of which find a conflict only
-  /// after several cells.
-  template <class SeedsOf>
-  void filterLattice(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
-                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
+  /// @brief The greedy selection of a tile, timed: its candidates in priority order, then
+  /// prepare() (a layout of the candidates), halo(seeds) (the fixed seeds and the neighbours'
+  /// that can conflict with a candidate), and each candidate i in order for which free(i) holds
+  /// is accepted, then accept(i). The three selections below differ only in those steps; all
+  /// make the same test (conflictDistance2 / conflictRadius2) in the same order, hence the same
+  /// seeds to the bit.
+  template <class SeedsOf, class Prepare, class Halo, class Free, class Accept>
+  void selectGreedily(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
+                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0,
+                      const Prepare& prepare, const Halo& halo, const Free& free, const Accept& accept) const {
     scratch.order.resize(scratch.drawn.size());
     inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
+    prepare();
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
     gatherHalo(tile, tileBox, haloWidth, seedsOf, scratch.halo);
-    for (const SpacedPoint<D>& s : scratch.halo) scratch.cells.strikeOut(s, scratch.drawn.data());
+    halo(scratch.halo);
     work.haloSeeds = scratch.halo.size();
     auto t2 = std::chrono::steady_clock::now();
     work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
 
     scratch.accepted.clear();
     for (const std::uint32_t i : scratch.order) {
-      if (!scratch.cells.live(scratch.cellOf[i])) continue;
+      if (!free(i)) continue;
       scratch.accepted.push_back(scratch.drawn[i]);
-      scratch.cells.strikeOut(scratch.drawn[i], scratch.drawn.data());
+      accept(i);
     }
     work.secondsSelect = secondsSince(t2);
   }
 
-  /// @brief The greedy selection of a tile where g varies (or of one g over leaves of several
-  /// levels): the halo's seeds (fixed and of the neighbours) in the seed grid, the tile's
-  /// candidates in buckets by class of g (scratch.buckets). Each accepted seed strikes out the
-  /// candidates it conflicts with, and a candidate still live when its turn comes is accepted
-  /// unless it conflicts with a halo seed. The same test in the same order as filterBySeedGrid,
-  /// hence the same seeds. Measured on bench/run's
+  /// @brief A lattice tile, without a seed grid: each seed, fixed, of a neighbour or accepted,
+  /// strikes out the candidates it conflicts with in the cells within its reach, and a candidate
+  /// still live when its turn comes is accepted. A seed costs a scan of (2R + 1)^D cells at most
+  /// (R = 2 at L = 2) instead of a query per candidate (about 13 per seed), most of which find
+  /// a conflict only after several cells.
+  template <class SeedsOf>
+  void filterLattice(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
+                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
+    selectGreedily(
+        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
+        [&](const std::vector<SpacedPoint<D>>& halo) {
+          for (const SpacedPoint<D>& s : halo) scratch.cells.strikeOut(s, scratch.drawn.data());
+        },
+        [&](std::uint32_t i) { return scratch.cells.live(scratch.cellOf[i]); },
+        [&](std::uint32_t i) { scratch.cells.strikeOut(scratch.drawn[i], scratch.drawn.data()); });
+  }
+
+  /// @brief A tile where g varies (or of one g over leaves of several levels): the halo's seeds
+  /// in the seed grid, the tile's candidates in buckets by class of g (scratch.buckets). Each
+  /// accepted seed strikes out the candidates it conflicts with, and a candidate still live when
+  /// its turn comes is accepted unless it conflicts with a halo seed. Measured on bench/run's
   /// graded scene, 6 interleaved runs: the selection's thread seconds 0.30 -> 0.20 (the
   /// buckets' layout adds 0.075 to drawing), the filter 0.372-0.386 -> 0.356-0.368 s; striking
   /// out with the halo's seeds too made the halo 0.05 -> 0.11 thread seconds.
   template <class SeedsOf>
   void filterGraded(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
-    scratch.order.resize(scratch.drawn.size());
-    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
-    scratch.buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth);
-    auto t1 = std::chrono::steady_clock::now();
-    work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
-
-    loadHalo(tile, tileBox, haloWidth, seedsOf, scratch, work);
-    auto t2 = std::chrono::steady_clock::now();
-    work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
-
-    scratch.accepted.clear();
-    const bool halo = !scratch.halo.empty();
-    for (const std::uint32_t i : scratch.order) {
-      if (!scratch.buckets.live(i)) continue;
-      const SpacedPoint<D>& c = scratch.drawn[i];
-      if (halo && scratch.seeds.conflicts(c.x, c.g)) continue;
-      scratch.accepted.push_back(c);
-      scratch.buckets.strikeOut(c);
-    }
-    work.secondsSelect = secondsSince(t2);
+    selectGreedily(
+        tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
+        [&] { scratch.buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
+        [&](const std::vector<SpacedPoint<D>>& halo) { loadSeedGrid(halo, scratch.seeds); },
+        [&](std::uint32_t i) {
+          const SpacedPoint<D>& c = scratch.drawn[i];
+          return scratch.buckets.live(i) && (scratch.halo.empty() || !scratch.seeds.conflicts(c.x, c.g));
+        },
+        [&](std::uint32_t i) { scratch.buckets.strikeOut(scratch.drawn[i]); });
   }
 
   /// @brief The reference selection (PointGenerationOptions::strikeSelection off): every
@@ -403,33 +408,19 @@ class TileFilter {
   template <class SeedsOf>
   void filterBySeedGrid(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                         FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
-    scratch.order.resize(scratch.drawn.size());
-    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
-    auto t1 = std::chrono::steady_clock::now();
-    work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
-    loadHalo(tile, tileBox, haloWidth, seedsOf, scratch, work);
-    auto t2 = std::chrono::steady_clock::now();
-    work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
-    scratch.accepted.clear();
-    for (const std::uint32_t i : scratch.order) {
-      const SpacedPoint<D>& c = scratch.drawn[i];
-      if (scratch.seeds.conflicts(c.x, c.g)) continue;
-      scratch.seeds.insert(c.x, c.g);
-      scratch.accepted.push_back(c);
-    }
-    work.secondsSelect = secondsSince(t2);
+    selectGreedily(
+        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
+        [&](const std::vector<SpacedPoint<D>>& halo) { loadSeedGrid(halo, scratch.seeds); },
+        [&](std::uint32_t i) { return !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g); },
+        [&](std::uint32_t i) { scratch.seeds.insert(scratch.drawn[i].x, scratch.drawn[i].g); });
   }
 
-  /// The seeds that can conflict with a candidate (closer than its g <= haloWidth to the tile),
-  /// in scratch.halo and in the seed grid.
-  template <class SeedsOf>
-  void loadHalo(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
-                FilterScratch<D>& scratch, TileWork& work) const {
-    gatherHalo(tile, tileBox, haloWidth, seedsOf, scratch.halo);
-    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
-    scratch.seeds.layOut();
-    for (const SpacedPoint<D>& s : scratch.halo) scratch.seeds.insert(s.x, s.g);
-    work.haloSeeds = scratch.halo.size();
+  /// Lay the seed grid out for the candidates (announced while drawing) and these seeds, and
+  /// insert them.
+  static void loadSeedGrid(const std::vector<SpacedPoint<D>>& seeds, TileSeedGrid<D>& grid) {
+    for (const SpacedPoint<D>& s : seeds) grid.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
+    grid.layOut();
+    for (const SpacedPoint<D>& s : seeds) grid.insert(s.x, s.g);
   }
 
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
