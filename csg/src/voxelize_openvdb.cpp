@@ -138,7 +138,6 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   void bounds(const AABB<3>& box, double& lo, double& hi) const override {
     BoundaryDistance<3>::bounds(box, lo, hi);
     if (box.maxExtent() * invVoxel_ < kLeastStencilVoxels) return;
-    constexpr double kFar = 1e9;  // as in signedDistance
     openvdb::Coord first, last;
     double leafNodes = 1;
     constexpr int kDim = int(FloatTree::LeafNodeType::DIM), kLog2Dim = int(FloatTree::LeafNodeType::LOG2DIM);
@@ -189,8 +188,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// Trilinear sample of the grid at world position x (negative inside); thread-safe.
   double signedDistance(const Vec<3>& x) const {
     const openvdb::Vec3d ijk(x[0] * invVoxel_, x[1] * invVoxel_, x[2] * invVoxel_);
-    // Far away (or NaN): Coord is int32, stay clear of overflow. Such points are outside.
-    constexpr double kFar = 1e9;
+    // Far away (or NaN): such points are outside.
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
       return reach_;
     const Accessor& acc = accessor();
@@ -234,6 +232,8 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     return ++last;
   }
 
+  /// Index coordinates beyond this (or NaN) are not read: Coord is int32, stay clear of overflow.
+  static constexpr double kFar = 1e9;
   static constexpr double kMostLeafNodes = 512;
   /// Boxes below this side (voxels) keep the default bounds: within a few voxels of it the
   /// stencil gains little and costs a scan per box (measured on bench/run's graded scene: 2

@@ -10,7 +10,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
 #include "seed_index.h"
@@ -29,19 +28,17 @@ class CandidateBuckets {
   /// @brief Lay out n candidates (length units, g > 0), all live.
   /// @param gTop an upper bound of their g
   void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop) {
-    gTop_ = gTop;
+    for (const int k : active_) classes_[std::size_t(k)].gMax = 0;  // gMax 0: no candidate yet
     active_.clear();
     classOf_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      const int k = classOf(candidates[i].g);
+      const int k = spacingClass(gTop, candidates[i].g, kClasses);
       classOf_[i] = std::uint8_t(k);
       Class& c = classes_[std::size_t(k)];
-      if (c.count == 0) {
+      if (c.gMax == 0) {
         active_.push_back(k);
         c.box = AABB<D>{};
-        c.gMax = 0;
       }
-      ++c.count;
       c.box.extend(candidates[i].x);
       c.gMax = std::max(c.gMax, candidates[i].g);
     }
@@ -83,7 +80,6 @@ class CandidateBuckets {
       spacing_[slot] = candidates[i].g;
       slotOf_[i] = slot;
     }
-    for (const int k : active_) classes_[std::size_t(k)].count = 0;  // for the next reset
   }
 
   /// Whether no seed has struck out candidate i (an index into reset's candidates).
@@ -114,7 +110,6 @@ class CandidateBuckets {
   static constexpr double kMaxBucketsPerAxis = double(std::uint32_t{1} << 20);
 
   struct Class {
-    std::size_t count = 0;  ///< candidates (during reset)
     AABB<D> box;            ///< of its candidates
     double gMax = 0;        ///< their largest g
     double inverseSide = 1; ///< 1 / a bucket's side, gMax / 2
@@ -124,13 +119,6 @@ class CandidateBuckets {
     std::size_t firstBucket = 0;
   };
 
-  /// The class of g: floor(log2(gTop / g)) clamped, from the exponent bits (as TileSeedGrid's).
-  int classOf(double g) const {
-    const double ratio = gTop_ / g;
-    std::uint64_t bits;
-    std::memcpy(&bits, &ratio, sizeof bits);
-    return std::clamp(int((bits >> 52) & 0x7ff) - 1023, 0, kClasses - 1);
-  }
   /// The bucket coordinate along axis a of coordinate v, clamped to the class's grid.
   static std::uint32_t cellOf(const Class& c, int a, double v) {
     const double t = (v - c.box.lo[a]) * c.inverseSide;
@@ -168,7 +156,7 @@ class CandidateBuckets {
   /// answers to the bit. Returns the first slot it left (fewer than 4 before last).
   [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t first,
                                                    std::uint32_t last) {
-    std::array<__m256d, D> x;
+    __m256d x[D];
     for (int a = 0; a < D; ++a) x[a] = _mm256_set1_pd(seed.x[a]);
     const __m256d g = _mm256_set1_pd(seed.g);
     std::uint32_t s = first;
@@ -191,7 +179,6 @@ class CandidateBuckets {
     return avx2;
   }
 
-  double gTop_ = 1;
   std::array<Class, kClasses> classes_{};
   std::vector<int> active_;              ///< classes with candidates
   std::vector<std::uint8_t> classOf_;    ///< of candidate i

@@ -526,9 +526,7 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
       for (std::size_t k = 0; k < other.points.size(); ++k)
         if (reach.contains(other.points[k])) halo.push_back({other.points[k], other.spacing[k]});
     });
-    for (const SpacedPoint<3>& s : halo) index.announce(AABB<3>{s.x, s.x}, s.g, s.g, 1);
-    index.layOut();
-    for (const SpacedPoint<3>& s : halo) index.insert(s.x, s.g);
+    index.layOutWith(halo);
     for (const std::uint64_t key : order) {
       const Candidate& c = candidates[tile.begin + (key & 0xffffffffu)];
       if (index.conflicts(c.x, c.g)) continue;

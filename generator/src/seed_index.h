@@ -138,6 +138,15 @@ class LocalSeedIndex {
   int maxLevel_ = -1;
 };
 
+/// The class of a spacing g under gTop: floor(log2(gTop / g)) clamped to [0, classes - 1], from
+/// the exponent bits (class k holds g in (gTop 2^-(k+1), gTop 2^-k]).
+inline int spacingClass(double gTop, double g, int classes) {
+  const double ratio = gTop / g;
+  std::uint64_t bits;
+  std::memcpy(&bits, &ratio, sizeof bits);
+  return std::clamp(int((bits >> 52) & 0x7ff) - 1023, 0, classes - 1);
+}
+
 /// The seeds that can conflict with the candidates of one filter tile (its accepted ones and its
 /// neighbours'), by spacing class: class k holds the seeds with gTop 2^-(k+1) < g <= gTop 2^-k
 /// (class 0 also larger g, the last class also smaller), in a dense grid of cells of side
@@ -255,6 +264,13 @@ class TileSeedGrid {
       cell.more = std::uint32_t(extra_.size() - 1);
     }
     ++cell.count;
+  }
+
+  /// Announce these seeds, lay the grids out (with what was announced before) and insert them.
+  void layOutWith(const std::vector<SpacedPoint<D>>& seeds) {
+    for (const SpacedPoint<D>& s : seeds) announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
+    layOut();
+    for (const SpacedPoint<D>& s : seeds) insert(s.x, s.g);
   }
 
   /// Whether some seed q has ||p - q|| < min(g, g(q)).
@@ -420,13 +436,7 @@ class TileSeedGrid {
     }
   }
 
-  /// The class of g: floor(log2(gTop / g)) clamped to the classes, from the exponent bits.
-  int classOf(double g) const {
-    const double ratio = gTop_ / g;
-    std::uint64_t bits;
-    std::memcpy(&bits, &ratio, sizeof bits);
-    return std::clamp(int((bits >> 52) & 0x7ff) - 1023, 0, kClasses - 1);
-  }
+  int classOf(double g) const { return spacingClass(gTop_, g, kClasses); }
 
   double gTop_ = 1;
   std::array<AABB<D>, kClasses> announced_;

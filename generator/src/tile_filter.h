@@ -279,13 +279,10 @@ class TileFilter {
     if (!lattice) scratch.seeds.reset(gTop);  // a lattice tile needs no seed grid
     drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
-    if (lattice) {
+    work.lattice = lattice.has_value();
+    if (lattice)
       filterLattice(tile, tileBox, gTop, seedsOf, scratch, work, t0);
-      work.lattice = true;
-      inRegionOrder(tileBox, scratch);
-      return work;
-    }
-    if (strikeSelection_)
+    else if (strikeSelection_)
       filterGraded(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     else
       filterBySeedGrid(tile, tileBox, gTop, seedsOf, scratch, work, t0);
@@ -395,10 +392,9 @@ class TileFilter {
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
         [&] { scratch.buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
-        [&](const std::vector<SpacedPoint<D>>& halo) { loadSeedGrid(halo, scratch.seeds); },
+        [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
         [&](std::uint32_t i) {
-          const SpacedPoint<D>& c = scratch.drawn[i];
-          return scratch.buckets.live(i) && (scratch.halo.empty() || !scratch.seeds.conflicts(c.x, c.g));
+          return scratch.buckets.live(i) && !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g);
         },
         [&](std::uint32_t i) { scratch.buckets.strikeOut(scratch.drawn[i]); });
   }
@@ -410,21 +406,14 @@ class TileFilter {
                         FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
-        [&](const std::vector<SpacedPoint<D>>& halo) { loadSeedGrid(halo, scratch.seeds); },
+        [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
         [&](std::uint32_t i) { return !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g); },
         [&](std::uint32_t i) { scratch.seeds.insert(scratch.drawn[i].x, scratch.drawn[i].g); });
   }
 
-  /// Lay the seed grid out for the candidates (announced while drawing) and these seeds, and
-  /// insert them.
-  static void loadSeedGrid(const std::vector<SpacedPoint<D>>& seeds, TileSeedGrid<D>& grid) {
-    for (const SpacedPoint<D>& s : seeds) grid.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
-    grid.layOut();
-    for (const SpacedPoint<D>& s : seeds) grid.insert(s.x, s.g);
-  }
-
-  /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; the
-  /// leaf's box is announced to the seed grid with the range of g of its candidates. Counts the
+  /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; for
+  /// filterBySeedGrid, the leaf's box is announced to the seed grid with the range of g of its
+  /// candidates. Counts the
   /// candidates per priority bucket on the way (about one bucket per candidate).
   void drawCandidates(const Tile& tile, const BalancedOctree<D>& tree, double constantG, double gTop, double gLow,
                       const Lattice* lattice, FilterScratch<D>& scratch) const {
@@ -497,7 +486,8 @@ class TileFilter {
         ++count[priority >> shift];
         ++n;
       }
-      if (n > first && !lattice) scratch.seeds.announce(box, gLo, gHi, n - first);
+      // Only the seed grid's selection inserts candidates; the others' grid holds the halo alone.
+      if (n > first && !lattice && !strikeSelection_) scratch.seeds.announce(box, gLo, gHi, n - first);
     }
     scratch.drawn.resize(n);
     scratch.priority.resize(n);
