@@ -118,16 +118,16 @@ int main(int argc, char** argv) {
   }
   // Phases (wall seconds); "filter" splits into the workers' thread seconds for drawing and
   // ordering the candidates, loading the neighbours' seeds and the greedy selection.
-  std::printf("\n%-18s %8s %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s\n", "phases (s)", "grid", "boundary", "octree",
-              "filter", "merge", "write", "other", "us/seed", "cand", "halo", "select");
+  std::printf("\n%-18s %8s %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s %8s\n", "phases (s)", "grid", "boundary", "octree",
+              "filter", "merge", "write", "other", "us/seed", "cand", "halo", "select", "gaps");
   for (const Row& r : rows) {
     const auto& g = r.report.generation;
     const double known = r.report.secondsLipschitz + r.report.secondsGrid + r.report.boundary.seconds +
                          g.secondsOctree + g.secondsFilter + g.secondsMerge + r.secondsWrite;
-    std::printf("%-18s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f\n", r.workload.c_str(),
+    std::printf("%-18s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f %8.3f\n", r.workload.c_str(),
                 r.report.secondsGrid, r.report.boundary.seconds, g.secondsOctree, g.secondsFilter, g.secondsMerge,
                 r.secondsWrite, r.seconds - known, r.seconds / double(r.report.points) * 1e6, g.cpuSecondsCandidates,
-                g.cpuSecondsHalo, g.cpuSecondsSelect);
+                g.cpuSecondsHalo, g.cpuSecondsSelect, g.cpuSecondsGaps);
   }
   const Row& reference = rows[std::min<std::size_t>(1, rows.size() - 1)];
   std::printf("uniform floor: %.3g s per 1e6 points; threads %d; peak RSS %.0f MiB\n",

@@ -683,6 +683,62 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
   EXPECT_GE(manyBlocks, 6u) << "too few scenes cut into many blocks";
 }
 
+/// The gap filling leaves fewer points free (no seed conflicts with them: a maximal set of all
+/// points would have none): random domains with spacing graded everywhere (two point features,
+/// no constant cap), with and without it; probes in the interior (beyond twice g from the
+/// boundary, where candidates are not cut off) tested against every seed. Its seeds keep the
+/// guarantees (spacing, coverage, membership).
+template <int D>
+void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size) {
+  std::uint64_t probes = 0, freeWith = 0, freeWithout = 0, gapSeeds = 0;
+  for (std::uint64_t s = firstSeed; s < firstSeed + 6; ++s) {
+    SCOPED_TRACE("scene seed " + std::to_string(s));
+    std::mt19937_64 rng(s);
+    std::uniform_real_distribution<double> u(0, 1);
+    Run<D> run;
+    run.domain = std::make_unique<CsgDomain<D>>(randomDomain<D>(rng));
+    std::vector<FieldPtr<D>> terms;
+    for (int k = 0; k < 2; ++k)
+      terms.push_back(makePointFeature<D>(uniformIn(unitBox<D>(), rng), size * (1 + u(rng)), 0.1 + 0.3 * u(rng)));
+    run.field = makeMinField<D>(std::move(terms));
+    run.alpha = boundLipschitz(*run.field, run.domain->bounds()).alpha;
+    run.scale = run.alpha >= 0.4 ? 0.4 / run.alpha : 1;
+    PointGenerationOptions o;
+    o.seed = 7;
+    o.threads = 2;
+    run.result = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+    o.gapFilling = false;
+    const PointGenerationResult<D> plain = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+    EXPECT_EQ(plain.stats.gapSeeds, 0u);
+    EXPECT_GT(run.result.points.size(), plain.points.size());
+    gapSeeds += run.result.stats.gapSeeds;
+    std::mt19937_64 probeRng(s);
+    checkGuarantees(run, probeRng);
+    const auto isFree = [&](const PointGenerationResult<D>& r, const Vec<D>& x, double gx) {
+      for (std::size_t i = 0; i < r.points.size(); ++i)
+        if (conflictDistance2(r.points[i], x) < conflictRadius2(r.spacing[i], gx)) return false;
+      return true;
+    };
+    const AABB<D> box = run.domain->bounds();
+    for (int k = 0; k < 30000; ++k) {
+      const Vec<D> x = uniformIn(box, probeRng);
+      const double gx = run.scale * run.field->value(x);
+      if (run.domain->signedBound(x) > -2 * gx) continue;
+      ++probes;
+      freeWith += isFree(run.result, x, gx);
+      freeWithout += isFree(plain, x, gx);
+    }
+  }
+  std::printf("gap filling D=%d: %llu gap seeds; free probes %llu -> %llu of %llu\n", D, (unsigned long long)gapSeeds,
+              (unsigned long long)freeWithout, (unsigned long long)freeWith, (unsigned long long)probes);
+  EXPECT_GT(freeWithout, 30u);
+  EXPECT_LT(3 * freeWith, freeWithout);
+}
+
+TEST(Generator, GapFillingLeavesFewerFreePoints3D) { checkGapFillingOnRandomScenes<3>(300, 0.01); }
+
+TEST(Generator, GapFillingLeavesFewerFreePoints2D) { checkGapFillingOnRandomScenes<2>(320, 0.002); }
+
 /// Random scenes, with constant spacing and with the random formulas (whose constant parts have
 /// lattice tiles too), selected by strike-out (lattices and buckets) and through the seed grid
 /// alone: the same seeds to the bit.
@@ -748,24 +804,26 @@ TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
   EXPECT_THROW(generateStreamed(cube, *field, 1.0, o), LimitError);
 }
 
-// The filter's seed grid answers what a scan of all seeds answers, with the same arithmetic:
-// seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
+// The filter's seed grid answers what a scan of all seeds answers (whether one conflicts, how
+// many up to 2, and which when one does), with the same arithmetic: seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
 // cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of
 // the conflict distance.
 TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
   std::mt19937_64 rng(31);
   std::uniform_real_distribution<double> u(0, 1);
-  auto scan = [](const std::vector<SpacedPoint<3>>& seeds, const Vec<3>& p, double g) {
+  // How many seeds conflict (up to 2), and the last one found.
+  auto scan = [](const std::vector<SpacedPoint<3>>& seeds, const Vec<3>& p, double g, SpacedPoint<3>& found) {
+    int count = 0;
     for (const SpacedPoint<3>& s : seeds) {
       double d2 = 0;
       for (int a = 0; a < 3; ++a) d2 += (s.x[a] - p[a]) * (s.x[a] - p[a]);
       const double m = std::min(g, s.g);
-      if (d2 < m * m) return true;
+      if (d2 < m * m && count++ < 2) found = s;
     }
-    return false;
+    return std::min(count, 2);
   };
   TileSeedGrid<3> grid;  // reused across rounds, as a filter worker reuses it across tiles
-  int agreedConflicts = 0, agreedFree = 0;
+  int agreedConflicts = 0, agreedFree = 0, agreedSole = 0;
   for (int round = 0; round < 12; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     const double gTop = 0.02 + 0.08 * u(rng);
@@ -794,14 +852,24 @@ TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
       } else {
         for (int a = 0; a < 3; ++a) p[a] = -0.3 + 1.6 * u(rng);  // also beyond every grid
       }
-      const bool expected = scan(seeds, p, g);
+      SpacedPoint<3> expectedSole{}, sole{};
+      const int expectedCount = scan(seeds, p, g, expectedSole);
+      const bool expected = expectedCount > 0;
       ASSERT_EQ(grid.conflicts(p, g), expected) << "query " << k;
+      ASSERT_EQ(grid.countConflicts(p, g, sole), expectedCount) << "query " << k;
+      if (expectedCount == 1) {
+        ASSERT_EQ(sole.x, expectedSole.x) << "query " << k;
+        ASSERT_EQ(sole.g, expectedSole.g) << "query " << k;
+        ++agreedSole;
+      }
       (expected ? agreedConflicts : agreedFree) += 1;
     }
   }
   // Both answers were asked for many times.
   EXPECT_GT(agreedConflicts, 5000);
   EXPECT_GT(agreedFree, 5000);
+  EXPECT_GT(agreedSole, 2000);
+  EXPECT_GT(agreedConflicts - agreedSole, 2000);
   // A seed must lie where its class was announced.
   grid.reset(0.1);
   grid.announce(AABB<3>{Vec<3>::filled(0), Vec<3>::filled(1)}, 0.1, 0.1, 1);
@@ -906,8 +974,8 @@ TEST(SortDistinctKeys, SortsAsStdSortDoes) {
   }
 }
 
-// The buckets' strike-out answers what the conflict test answers for every candidate: graded
-// candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
+// The buckets' strike-out answers what the conflict test answers for every candidate, and counts
+// the strikes (up to 2) and keeps the first striker as a brute force does: graded candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
 // to round, seeds inside and around them, above and below their g, and a third at a candidate's
 // conflict distance, give or take rounding.
 template <int D>
@@ -915,7 +983,7 @@ void checkBucketStrikes(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   CandidateBuckets<D> buckets;
-  int conflicts = 0, borderline = 0, classes = 0;
+  int conflicts = 0, twice = 0, borderline = 0, classes = 0;
   for (int round = 0; round < 40; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     const double gTop = 0.01 + 0.2 * u(rng), octaves = 3 * u(rng);
@@ -932,8 +1000,9 @@ void checkBucketStrikes(std::uint64_t seed) {
     }
     classes += int(std::log2(gTop / gLow)) + 1;
     buckets.reset(candidates.data(), candidates.size(), gTop);
-    std::vector<bool> live(candidates.size(), true);
-    for (int strike = 0; strike < 60; ++strike) {
+    std::vector<int> strikes(candidates.size(), 0);
+    std::vector<std::uint32_t> striker(candidates.size(), 0);
+    for (std::uint32_t strike = 0; strike < 60; ++strike) {
       SpacedPoint<D> s;
       s.g = gTop * (0.05 + 2 * u(rng));
       if (strike % 3 == 0 && !candidates.empty()) {  // at the conflict distance of a candidate
@@ -945,21 +1014,32 @@ void checkBucketStrikes(std::uint64_t seed) {
       } else {
         for (int k = 0; k < D; ++k) s.x[k] = lo[k] + (extent + 6 * gTop) * u(rng) - 3 * gTop;
       }
-      buckets.strikeOut(s);
+      const std::uint32_t id = 1000 + 7 * strike;
+      buckets.strikeOut(s, id);
       for (std::size_t i = 0; i < candidates.size(); ++i) {
         const double d2 = conflictDistance2(s.x, candidates[i].x), m2 = conflictRadius2(s.g, candidates[i].g);
-        if (d2 < m2 && live[i]) {
-          live[i] = false;
-          ++conflicts;
+        if (d2 < m2) {
+          if (strikes[i] == 0) {
+            striker[i] = id;
+            ++conflicts;
+          }
+          strikes[i] = std::min(strikes[i] + 1, 2);
+          twice += strikes[i] == 2;
         }
         borderline += std::abs(d2 - m2) < 1e-9 * m2;
-        ASSERT_EQ(buckets.live(std::uint32_t(i)), live[i]) << "strike " << strike << ", candidate " << i;
+        const auto c = std::uint32_t(i);
+        ASSERT_EQ(buckets.live(c), strikes[i] == 0) << "strike " << strike << ", candidate " << i;
+        ASSERT_EQ(buckets.strikes(c), strikes[i]) << "strike " << strike << ", candidate " << i;
+        if (strikes[i] > 0) {
+          ASSERT_EQ(buckets.striker(c), striker[i]) << "strike " << strike << ", candidate " << i;
+        }
       }
     }
   }
-  std::printf("bucket strikes D=%d: %d conflicts, %d at the conflict distance, %d classes in 40 rounds\n", D, conflicts,
-              borderline, classes);
+  std::printf("bucket strikes D=%d: %d struck, %d twice, %d at the conflict distance, %d classes in 40 rounds\n", D,
+              conflicts, twice, borderline, classes);
   EXPECT_GT(conflicts, 2000);
+  EXPECT_GT(twice, 1000);
   EXPECT_GT(borderline, 300);
   EXPECT_GT(classes, 60);  // more than one class per round on average
 }

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "seed_index.h"
@@ -21,7 +22,9 @@ namespace wellspaced {
 /// each class in a grid of buckets of half its largest g, a bucket's candidates contiguous and
 /// a row of buckets along axis 0 too. A seed strikes out the candidates it conflicts with by
 /// scanning, in each class near it, the buckets within min(seed.g, the class's largest g) of it:
-/// at most 2 buckets along each axis.
+/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 2) and keeps the
+/// id of its first striker: a candidate struck out by one seed alone may be pushed out of that
+/// seed's disk (TileFilter's gap filling).
 template <int D>
 class CandidateBuckets {
  public:
@@ -72,7 +75,8 @@ class CandidateBuckets {
     for (auto& axis : coordinates_) axis.resize(n);
     spacing_.resize(n);
     slotOf_.resize(n);
-    live_.assign(n, 1);
+    strikes_.assign(n, 0);
+    striker_.resize(n);
     next_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t slot = next_[bucketOf_[i]]++;
@@ -83,12 +87,17 @@ class CandidateBuckets {
   }
 
   /// Whether no seed has struck out candidate i (an index into reset's candidates).
-  bool live(std::uint32_t i) const { return live_[slotOf_[i]] != 0; }
+  bool live(std::uint32_t i) const { return strikes_[slotOf_[i]] == 0; }
+  /// How many seeds struck out candidate i: 0, 1 or 2 (2 or more).
+  int strikes(std::uint32_t i) const { return strikes_[slotOf_[i]]; }
+  /// The id (strikeOut's) of the first seed that struck out candidate i, if strikes(i) > 0.
+  std::uint32_t striker(std::uint32_t i) const { return striker_[slotOf_[i]]; }
 
   /// @brief Strike out the candidates p that conflict with the seed:
   /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), the seed grid's test.
   /// @param seed the seed (length units; anywhere, also outside the tile)
-  void strikeOut(const SpacedPoint<D>& seed) {
+  /// @param id the seed's id, kept by the candidates it strikes first (striker())
+  void strikeOut(const SpacedPoint<D>& seed, std::uint32_t id) {
     for (const int k : active_) {
       const Class& c = classes_[std::size_t(k)];
       // No candidate of the class farther than r is in conflict (a hair more for the rounding of
@@ -101,7 +110,7 @@ class CandidateBuckets {
         lo[a] = cellOf(c, a, seed.x[a] - r);
         hi[a] = cellOf(c, a, seed.x[a] + r);
       }
-      if (!far) strikeRows(c, lo, hi, seed);
+      if (!far) strikeRows(c, lo, hi, seed, id);
     }
   }
 
@@ -127,14 +136,14 @@ class CandidateBuckets {
 
   /// The buckets [lo, hi] of the class, a row along axis 0 (contiguous slots) at a time.
   void strikeRows(const Class& c, const std::array<std::uint32_t, D>& lo, const std::array<std::uint32_t, D>& hi,
-                  const SpacedPoint<D>& seed) {
+                  const SpacedPoint<D>& seed, std::uint32_t id) {
     const bool avx2 = hasAvx2();
     std::array<std::uint32_t, D> at = lo;
     while (true) {
       std::size_t row = c.firstBucket;
       for (int a = 1; a < D; ++a) row += std::size_t(at[a]) * c.stride[a];
       const std::uint32_t first = start_[row + lo[0]], last = start_[row + hi[0] + 1];
-      strikeScalar(seed, avx2 ? strikeAvx2(seed, first, last) : first, last);
+      strikeScalar(seed, id, avx2 ? strikeAvx2(seed, id, first, last) : first, last);
       int a = 1;
       for (; a < D && at[a] == hi[a]; ++a) at[a] = lo[a];
       if (a >= D) return;
@@ -143,36 +152,67 @@ class CandidateBuckets {
   }
 
   /// The exact test on the slots [first, last), one at a time.
-  void strikeScalar(const SpacedPoint<D>& seed, std::uint32_t first, std::uint32_t last) {
+  void strikeScalar(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first, std::uint32_t last) {
     for (std::uint32_t s = first; s < last; ++s) {
       Vec<D> p;
       for (int a = 0; a < D; ++a) p[a] = coordinates_[a][s];
-      live_[s] &= std::uint8_t(!(conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s])));
+      count(strikes_.data(), striker_.data(), s, id, conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s]));
     }
+  }
+
+  /// Count a strike of seed id on slot s if conflict, without branches (they would be
+  /// unpredictable). The arrays come as locals: stores through a byte pointer could otherwise
+  /// alias the members, which every iteration would then reload.
+  static void count(std::uint8_t* strikes, std::uint32_t* striker, std::uint32_t s, std::uint32_t id, bool conflict) {
+    const std::uint8_t n = strikes[s];
+    striker[s] = conflict && n == 0 ? id : striker[s];
+    strikes[s] = std::uint8_t(n + (conflict && n < 2));
   }
 
   /// @brief The same test, 4 slots at a time in AVX2 doubles: the same operations in the same
   /// order as conflictDistance2 and conflictRadius2 (and no fused multiply-add), hence the same
   /// answers to the bit. Returns the first slot it left (fewer than 4 before last).
-  [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t first,
-                                                   std::uint32_t last) {
+  [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id,
+                                                   std::uint32_t first, std::uint32_t last) {
     __m256d x[D];
-    for (int a = 0; a < D; ++a) x[a] = _mm256_set1_pd(seed.x[a]);
+    const double* coordinates[D];
+    for (int a = 0; a < D; ++a) {
+      x[a] = _mm256_set1_pd(seed.x[a]);
+      coordinates[a] = coordinates_[a].data();
+    }
+    const double* spacing = spacing_.data();
+    std::uint8_t* strikes = strikes_.data();
+    std::uint32_t* striker = striker_.data();
+    const __m128i ids = _mm_set1_epi32(int(id));
     const __m256d g = _mm256_set1_pd(seed.g);
     std::uint32_t s = first;
     for (; s + 4 <= last; s += 4) {
       __m256d d2 = _mm256_setzero_pd();
       for (int a = 0; a < D; ++a) {
-        const __m256d d = _mm256_sub_pd(x[a], _mm256_loadu_pd(&coordinates_[a][s]));
+        const __m256d d = _mm256_sub_pd(x[a], _mm256_loadu_pd(coordinates[a] + s));
         d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
       }
-      const __m256d other = _mm256_loadu_pd(&spacing_[s]);  // seed.g < g ? seed.g : g, squared
+      const __m256d other = _mm256_loadu_pd(spacing + s);  // seed.g < g ? seed.g : g, squared
       const __m256d m = _mm256_blendv_pd(other, g, _mm256_cmp_pd(g, other, _CMP_LT_OQ));
       const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m, m), _CMP_LT_OQ));
-      for (int j = 0; j < 4; ++j) live_[s + std::uint32_t(j)] &= std::uint8_t(~(conflict >> j) & 1);
+      // The 4 lanes' counts as the bytes of a word (each 0, 1 or 2: bit 1 set means 2).
+      std::uint32_t n;
+      std::memcpy(&n, strikes + s, sizeof n);
+      const std::uint32_t hit = kLaneBytes[conflict];
+      const std::uint32_t first = hit & ~(n | (n >> 1)) & 0x01010101u;  // struck now for the first time
+      n += hit & ~(n >> 1) & 0x01010101u;
+      std::memcpy(strikes + s, &n, sizeof n);
+      const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(first))), _mm_setzero_si128());
+      auto* strikerLanes = reinterpret_cast<__m128i*>(striker + s);
+      _mm_storeu_si128(strikerLanes, _mm_blendv_epi8(_mm_loadu_si128(strikerLanes), ids, firstLanes));
     }
     return s;
   }
+
+  /// Bit j of the index set: byte j is 1.
+  static constexpr std::uint32_t kLaneBytes[16] = {
+      0x00000000u, 0x00000001u, 0x00000100u, 0x00000101u, 0x00010000u, 0x00010001u, 0x00010100u, 0x00010101u,
+      0x01000000u, 0x01000001u, 0x01000100u, 0x01000101u, 0x01010000u, 0x01010001u, 0x01010100u, 0x01010101u};
 
   static bool hasAvx2() {
     static const bool avx2 = __builtin_cpu_supports("avx2");
@@ -188,7 +228,8 @@ class CandidateBuckets {
   std::array<std::vector<double>, D> coordinates_;  ///< of the candidates by slot
   std::vector<double> spacing_;                     ///< their g
   std::vector<std::uint32_t> slotOf_;    ///< of candidate i
-  std::vector<std::uint8_t> live_;       ///< of slot s
+  std::vector<std::uint8_t> strikes_;    ///< of slot s: 0, 1 or 2 (2 or more)
+  std::vector<std::uint32_t> striker_;   ///< of slot s: the id of its first striker
 };
 
 }  // namespace wellspaced

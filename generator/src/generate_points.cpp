@@ -38,7 +38,6 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   stats.balanceSplits = tree->balanceSplits();
   stats.unresolvedLeaves = tree->unresolvedLeaves();
   stats.octreeDepth = tree->depth();
-  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf<D>(L)) * leaves.size();
   stats.secondsOctree = secondsSince(t0);
   if (leaves.empty()) {
     out.prepare(fixedSeeds.size());
@@ -55,7 +54,8 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
 
-  const TileFilter<D> filter(domain, field, scale, L, options.seed, fixed, plan.level, options.strikeSelection);
+  const TileFilter<D> filter(domain, field, scale, L, options.seed, fixed, plan.level, options.strikeSelection,
+                             options.gapFilling);
   const std::vector<Tile> tiles = filter.tilesOf(leaves);
   stats.tiles = tiles.size();
   constexpr int kColours = 1 << D;

@@ -309,7 +309,6 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   stats.balanceSplits = count.balanceSplits;
   stats.unresolvedLeaves = count.unresolvedLeaves;
   stats.octreeDepth = count.depth;
-  stats.candidatesGenerated = std::uint64_t(cellsPerLeaf<D>(options.oversampling)) * count.leaves;
   stats.secondsOctree = secondsSince(t0);
   stats.fixedPoints = stats.points = fixed.points.size();
   t0 = std::chrono::steady_clock::now();
@@ -332,7 +331,8 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   }
   stats.blocks = blocks.size();
   const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level,
-                             options.strikeSelection);
+                             options.strikeSelection,
+                             options.gapFilling);
   BlockStream<D> stream(builder, filter, plan.level, blocks, options.threads, sink, stats);
   stream.run(options.progress);
   return stats;

@@ -275,15 +275,19 @@ class TileSeedGrid {
 
   /// Whether some seed q has ||p - q|| < min(g, g(q)).
   [[gnu::always_inline]] bool conflicts(const Vec<D>& p, double g) const {
-    if (active_.size() == 1) return classConflicts(grids_[active_[0]], p, g);
-    for (const int k : active_) {
-      const Grid& grid = grids_[k];
-      const double r = std::min(g, grid.maxG);
-      bool far = false;  // skip the classes far from p
-      for (int a = 0; a < D; ++a) far = far || p[a] + r < grid.seedBox.lo[a] || p[a] - r > grid.seedBox.hi[a];
-      if (!far && classConflicts(grid, p, g)) return true;
-    }
-    return false;
+    return visitNear(p, g, [&](const SpacedPoint<D>& q) { return inConflict(q, p, g); });
+  }
+
+  /// @brief How many seeds q have ||p - q|| < min(g, g(q)): 0, 1 or 2 (2 or more).
+  /// @param[out] only with 1, that seed
+  int countConflicts(const Vec<D>& p, double g, SpacedPoint<D>& only) const {
+    int count = 0;
+    visitNear(p, g, [&](const SpacedPoint<D>& q) {
+      if (!inConflict(q, p, g)) return false;
+      only = q;
+      return ++count == 2;
+    });
+    return count;
   }
 
  private:
@@ -379,8 +383,24 @@ class TileSeedGrid {
     }
   };
 
+  /// visit(q) for seeds q that may conflict with (p, g) (every one that does, and empty slots
+  /// of g = 0), class by class, until it returns true; returns whether it did.
+  template <class Visit>
+  [[gnu::always_inline]] bool visitNear(const Vec<D>& p, double g, const Visit& visit) const {
+    if (active_.size() == 1) return classVisit(grids_[active_[0]], p, g, visit);
+    for (const int k : active_) {
+      const Grid& grid = grids_[k];
+      const double r = std::min(g, grid.maxG);
+      bool far = false;  // skip the classes far from p
+      for (int a = 0; a < D; ++a) far = far || p[a] + r < grid.seedBox.lo[a] || p[a] - r > grid.seedBox.hi[a];
+      if (!far && classVisit(grid, p, g, visit)) return true;
+    }
+    return false;
+  }
+
   // Inlined into the filter's loop: the call would cost a tenth of a query.
-  [[gnu::always_inline]] bool classConflicts(const Grid& grid, const Vec<D>& p, double g) const {
+  template <class Visit>
+  [[gnu::always_inline]] bool classVisit(const Grid& grid, const Vec<D>& p, double g, const Visit& visit) const {
     const double reach = (std::min(g, grid.maxG) * (1 + 1e-12) + grid.slack) * grid.inverseSide;  // in cells
     // Twice the coordinates in cells: the integer part's low bit is the orthant.
     std::array<double, D> t2;
@@ -389,7 +409,7 @@ class TileSeedGrid {
       t2[a] = p[a] * grid.twiceInverseSide - grid.twiceOrigin[a];
       inside = inside && t2[a] >= 2 * kMargin && t2[a] < grid.twiceUpper[a];
     }
-    if (!inside) return boxConflicts(grid, t2, reach, p, g);
+    if (!inside) return boxVisit(grid, t2, reach, visit);
     std::size_t index = 0;
     int orthant = 0;
     for (int a = D - 1; a >= 0; --a) {
@@ -401,26 +421,27 @@ class TileSeedGrid {
     const std::ptrdiff_t* offsets = grid.offsets[orthant].data();
     for (std::size_t e = 0, n = grid.visits(orthant, reach); e < n; ++e) {
       const Cell& cell = own[offsets[e]];
-      if (cellConflicts(cell, p, g)) return true;
+      if (cellVisit(cell, visit)) return true;
     }
     return false;
   }
-  bool cellConflicts(const Cell& cell, const Vec<D>& p, double g) const {
-    // The first seed's slot is tested even when empty (g = 0 never conflicts): most cells hold
+  template <class Visit>
+  bool cellVisit(const Cell& cell, const Visit& visit) const {
+    // The first seed's slot is visited even when empty (g = 0 never conflicts): most cells hold
     // none or one, and a branch on that would be mispredicted half of the time.
-    if (inConflict(cell.seeds[0], p, g)) return true;
+    if (visit(cell.seeds[0])) return true;
     if (cell.count <= 1) return false;
     const std::uint32_t inPlace = std::min(cell.count, kInline);
     for (std::uint32_t i = 1; i < inPlace; ++i)
-      if (inConflict(cell.seeds[i], p, g)) return true;
+      if (visit(cell.seeds[i])) return true;
     if (cell.count > kInline)
       for (std::uint32_t id = cell.more; id != kNone; id = extra_[id].next)
-        if (inConflict(extra_[id].seed, p, g)) return true;
+        if (visit(extra_[id].seed)) return true;
     return false;
   }
   /// The query near or beyond the grid's border: every cell of the box within reach, clamped.
-  bool boxConflicts(const Grid& grid, const std::array<double, D>& t2, double reach, const Vec<D>& p,
-                    double g) const {
+  template <class Visit>
+  bool boxVisit(const Grid& grid, const std::array<double, D>& t2, double reach, const Visit& visit) const {
     std::array<std::uint32_t, D> lo, hi, c;
     for (int a = 0; a < D; ++a) {
       lo[a] = grid.clampedCell(a, 0.5 * t2[a] - reach);
@@ -428,7 +449,7 @@ class TileSeedGrid {
     }
     c = lo;
     while (true) {
-      if (cellConflicts(cells_[grid.firstCell + grid.index(c)], p, g)) return true;
+      if (cellVisit(cells_[grid.firstCell + grid.index(c)], visit)) return true;
       int a = 0;
       for (; a < D && c[a] == hi[a]; ++a) c[a] = lo[a];
       if (a == D) return false;

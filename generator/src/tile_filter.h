@@ -124,11 +124,14 @@ class SeedPool {
 /// What filtering one tile found and cost (thread seconds).
 struct TileWork {
   bool lattice = false;  ///< selected through the lattice of its cells
-  std::uint64_t candidates = 0;
+  std::uint64_t cells = 0;       ///< stratified cells drawn
+  std::uint64_t candidates = 0;  ///< of which inside the domain
   std::uint64_t haloSeeds = 0;
+  std::uint64_t gapSeeds = 0;  ///< seeds of the gap filling (TileFilter::fillGaps)
   double secondsCandidates = 0;
   double secondsHalo = 0;
   double secondsSelect = 0;
+  double secondsGaps = 0;
 };
 
 /// L^D: the stratified cells (candidates) of an octree leaf.
@@ -174,11 +177,14 @@ inline OctreeOptions treeOptionsOf(const PointGenerationOptions& options) {
 inline void addTileWork(PointGenerationStats& stats, const TileWork& w) {
   stats.latticeTiles += w.lattice;
   stats.latticeCandidates += w.lattice ? w.candidates : 0;
+  stats.candidatesGenerated += w.cells;
   stats.candidates += w.candidates;
   stats.haloSeeds += w.haloSeeds;
   stats.cpuSecondsCandidates += w.secondsCandidates;
   stats.cpuSecondsHalo += w.secondsHalo;
   stats.cpuSecondsSelect += w.secondsSelect;
+  stats.gapSeeds += w.gapSeeds;
+  stats.cpuSecondsGaps += w.secondsGaps;
 }
 
 /// A worker's memory, reused from tile to tile (nothing in it outlives a tile).
@@ -197,6 +203,9 @@ struct FilterScratch {
   // Lattice tiles (see TileFilter::filterLattice):
   std::vector<std::uint32_t> cellOf;          ///< the stratified cell of drawn[i]
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
+  std::vector<std::uint8_t> chosen;           ///< graded tiles: whether drawn[i] was accepted
+  std::vector<std::pair<int, SpacedPoint<D>>> blockers;  ///< filterBySeedGrid's gaps: per candidate, its blockers
+  TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds (and, striking, the gaps')
   CandidateLattice<D> cells;                  ///< the tile's candidates by cell
   CandidateBuckets<D> buckets;                ///< graded tiles: the candidates by class of g and bucket
   std::vector<std::uint32_t> latticeOffsets;  ///< per stratified cell of a leaf: its offset from the leaf's first
@@ -216,18 +225,13 @@ class TileFilter {
   /// @param tileLevel the tree level of the tiles (see chooseTileLevel)
   /// @param strikeSelection whether tiles select by strike-out (filterLattice, filterGraded) or
   ///        by the seed grid (filterBySeedGrid)
+  /// @param gapFilling whether tiles where g varies fill gaps (fillGaps)
   TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
-             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool strikeSelection)
+             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool strikeSelection, bool gapFilling)
       : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
         rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
-        tileLevel_(tileLevel), strikeSelection_(strikeSelection) {
+        tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
-    // The lower corner of stratified cell j of a leaf (axis 0 fastest), in cells, plus half a
-    // hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis).
-    cellOffsets_.resize(std::size_t(cellsPerLeaf_));
-    for (int j = 0; j < cellsPerLeaf_; ++j)
-      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
-        cellOffsets_[j][k] = rest % oversampling + 0.5 * kAxisUnit;
     fixedByTile_.resize(fixed.points.size());
     for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
     std::sort(fixedByTile_.begin(), fixedByTile_.end());
@@ -277,15 +281,58 @@ class TileFilter {
                                                ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
                                                : std::nullopt;
     if (!lattice) scratch.seeds.reset(gTop);  // a lattice tile needs no seed grid
-    drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
+    work.cells = drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     work.lattice = lattice.has_value();
+    const bool fillsGaps = gapFilling_ && constantG == 0;
     if (lattice)
       filterLattice(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     else if (strikeSelection_)
       filterGraded(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     else
-      filterBySeedGrid(tile, tileBox, gTop, seedsOf, scratch, work, t0);
+      filterBySeedGrid(tile, tileBox, gTop, seedsOf, fillsGaps, scale_ * g.lo, scratch, work, t0);
+    if (fillsGaps) {
+      const auto t3 = std::chrono::steady_clock::now();
+      // Each candidate's blocker is counted among the selection's seeds (the buckets' strikes, or
+      // filterBySeedGrid's grid of them) and, with none, among the halo's, before any gap's seed.
+      const double slope = scale_ * field_.lipschitz(tileBox);
+      if (strikeSelection_) {
+        // scratch.seeds keeps the halo alone; the selection's and the gaps' seeds in ownSeeds.
+        scratch.ownSeeds.reset(gTop);
+        scratch.ownSeeds.announce(tileBox, scale_ * g.lo, gTop, scratch.accepted.size());
+        scratch.ownSeeds.layOut();
+        for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
+        work.gapSeeds = fillGaps(
+            tileBox, slope, scratch,
+            [&](std::uint32_t i, SpacedPoint<D>& only) {
+              const int struck = scratch.buckets.strikes(i);
+              if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
+              return struck == 1 ||
+                     (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
+            },
+            [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy); },
+            [&](const Vec<D>& y, double gy) { scratch.ownSeeds.insert(y, gy); });
+      } else {
+        // scratch.seeds holds the halo's and the selection's seeds, ownSeeds the selection's.
+        scratch.blockers.resize(scratch.drawn.size());
+        for (const std::uint32_t i : scratch.order) {
+          if (scratch.chosen[i]) continue;
+          auto& [count, only] = scratch.blockers[i];
+          const SpacedPoint<D>& x = scratch.drawn[i];
+          count = scratch.ownSeeds.countConflicts(x.x, x.g, only);
+          if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
+        }
+        work.gapSeeds = fillGaps(
+            tileBox, slope, scratch,
+            [&](std::uint32_t i, SpacedPoint<D>& only) {
+              only = scratch.blockers[i].second;
+              return scratch.blockers[i].first == 1;
+            },
+            [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy); },
+            [&](const Vec<D>& y, double gy) { scratch.seeds.insert(y, gy); });
+      }
+      work.secondsGaps = secondsSince(t3);
+    }
     inRegionOrder(tileBox, scratch);
     return work;
   }
@@ -315,7 +362,7 @@ class TileFilter {
     const double cell = (tileBox.hi[0] - tileBox.lo[0]) / double(side);
     if (CandidateLattice<D>::reachOf(g, 1 / cell) > CandidateLattice<D>::kMaxReach) return std::nullopt;
     scratch.cells.reset(tileBox.lo, cell, side, g);
-    // Stratified cell j of a leaf: its digits along the axes as in cellOffsets_.
+    // Stratified cell j of a leaf: its digits along the axes as in drawCandidates (axis 0 fastest).
     scratch.latticeOffsets.assign(std::size_t(cellsPerLeaf_), 0);
     for (int j = 0; j < cellsPerLeaf_; ++j)
       for (int k = 0, rest = j; k < D; ++k, rest /= oversampling_)
@@ -389,6 +436,7 @@ class TileFilter {
   template <class SeedsOf>
   void filterGraded(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
+    scratch.chosen.assign(scratch.drawn.size(), 0);
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
         [&] { scratch.buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
@@ -396,26 +444,99 @@ class TileFilter {
         [&](std::uint32_t i) {
           return scratch.buckets.live(i) && !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g);
         },
-        [&](std::uint32_t i) { scratch.buckets.strikeOut(scratch.drawn[i]); });
+        [&](std::uint32_t i) {
+          scratch.chosen[i] = 1;
+          scratch.buckets.strikeOut(scratch.drawn[i], std::uint32_t(scratch.accepted.size() - 1));
+        });
   }
 
   /// @brief The reference selection (PointGenerationOptions::strikeSelection off): every
   /// candidate in priority order queries a seed grid of the halo's seeds and the accepted ones.
+  /// @param fillsGaps whether fillGaps follows (the grid must then take seeds anywhere in the tile)
+  /// @param gLow a lower bound of g over the tile
   template <class SeedsOf>
   void filterBySeedGrid(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
-                        FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
+                        bool fillsGaps, double gLow, FilterScratch<D>& scratch, TileWork& work,
+                        std::chrono::steady_clock::time_point t0) const {
+    scratch.chosen.assign(scratch.drawn.size(), 0);
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
-        [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
+        [&](const std::vector<SpacedPoint<D>>& halo) {
+          if (fillsGaps) {
+            scratch.seeds.announce(tileBox, gLow, haloWidth, 0);
+            scratch.ownSeeds.reset(haloWidth);
+            scratch.ownSeeds.announce(tileBox, gLow, haloWidth, 0);
+            scratch.ownSeeds.layOut();
+          }
+          scratch.seeds.layOutWith(halo);
+        },
         [&](std::uint32_t i) { return !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g); },
-        [&](std::uint32_t i) { scratch.seeds.insert(scratch.drawn[i].x, scratch.drawn[i].g); });
+        [&](std::uint32_t i) {
+          scratch.chosen[i] = 1;
+          scratch.seeds.insert(scratch.drawn[i].x, scratch.drawn[i].g);
+          if (fillsGaps) scratch.ownSeeds.insert(scratch.drawn[i].x, scratch.drawn[i].g);
+        });
+  }
+
+  /// @brief The gap filling of a tile where g varies, after its selection. A greedy maximal set
+  /// is maximal only among the candidates: a gap (a point no seed conflicts with) can remain where
+  /// every candidate near it fell in some seed's disk, and its Delaunay tets have a circumradius
+  /// near g and an edge near the smaller g around (bench/run's graded scene: radius-edge p99
+  /// 1.066, max 1.35-1.39). Each candidate x, in priority order, that exactly one of the
+  /// selection's seeds conflicts with, or none of them and one halo seed, and that lies no
+  /// deeper in that seed q's disk than kGapDepth of the conflict distance min(g(x), g(q)), is
+  /// pushed along q -> x to just beyond that distance; the point is a seed if it lies in the
+  /// tile and the domain and no seed (the gap filling's too) conflicts with it at its own g.
+  /// The seeds stay well spaced (the same test) and the candidates' guarantee of coverage holds
+  /// (every candidate still is a seed or conflicts with one). The points stay in the tile, so
+  /// tiles of one colour stay independent: the same seeds for any thread count.
+  /// Measured (bench/run's graded scene, seeds 1, 2, 3): 9.9% more seeds, radius-edge p99
+  /// 1.074 -> 1.045, max 1.461 / 1.501 / 1.537 -> 1.347 / 1.355 / 1.348 (with the
+  /// stratification of drawCandidates; before both, 1.066 and 1.349 / 1.388 / 1.320). A
+  /// maximal set under the min(g(p), g(q)) rule can still have a radius-edge ratio up to about
+  /// 1 / (1 - alpha_g): an empty ball of radius R < g(c) (its centre c conflicts with a vertex
+  /// of larger g) whose other vertices lie at R where g is alpha_g R smaller; the worst tets
+  /// left are of that kind (R 0.0179, edge 0.0132, g 0.018 at the centre, alpha_g 0.3).
+  /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
+  ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
+  /// @param soleBlocker soleBlocker(i, q) -> bool: whether candidate i (not chosen) is pushed,
+  ///        from q
+  /// @param conflicts conflicts(y, g) -> bool: whether a seed (the gaps' too) conflicts with (y, g)
+  /// @param insert insert(y, g): a gap's seed, for conflicts()
+  /// @return the seeds added (appended to scratch.accepted)
+  template <class SoleBlocker, class Conflicts, class Insert>
+  std::uint64_t fillGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
+                         const SoleBlocker& soleBlocker, const Conflicts& conflicts, const Insert& insert) const {
+    std::uint64_t added = 0;
+    for (const std::uint32_t i : scratch.order) {
+      SpacedPoint<D> q;
+      if (scratch.chosen[i] || !soleBlocker(i, q)) continue;
+      const SpacedPoint<D>& x = scratch.drawn[i];
+      const Vec<D> away = x.x - q.x;
+      const double length = norm(away);
+      if (!(length > 0)) continue;
+      if (length < kGapDepth * std::min(x.g, q.g)) continue;
+      const Vec<D> y = q.x + (std::min(x.g, q.g) * (1 + kGapPush) / length) * away;
+      if (!tileBox.contains(y)) continue;
+      // A conflict at a lower bound of g(y) is one at g(y) (the conflict radius grows with g);
+      // the relative 1e-9 covers the rounding of g and of the bound.
+      const double gLow = (x.g - slope * norm(y - x.x)) * (1 - 1e-9);
+      if (gLow > 0 && conflicts(y, gLow)) continue;
+      if (!domain_.contains(y)) continue;
+      const double gy = scale_ * field_.value(y);
+      if (conflicts(y, gy)) continue;
+      insert(y, gy);
+      scratch.accepted.push_back({y, gy});
+      ++added;
+    }
+    return added;
   }
 
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; for
   /// filterBySeedGrid, the leaf's box is announced to the seed grid with the range of g of its
-  /// candidates. Counts the
-  /// candidates per priority bucket on the way (about one bucket per candidate).
-  void drawCandidates(const Tile& tile, const BalancedOctree<D>& tree, double constantG, double gTop, double gLow,
+  /// candidates. Counts the candidates per priority bucket on the way (about one bucket per
+  /// candidate). Returns the cells drawn.
+  std::uint64_t drawCandidates(const Tile& tile, const BalancedOctree<D>& tree, double constantG, double gTop, double gLow,
                       const Lattice* lattice, FilterScratch<D>& scratch) const {
     // Graded tiles: the priority is the key of kSpacingOrder, quantized to kPriorityBits over its
     // range in the tile.
@@ -434,35 +555,53 @@ class TileFilter {
     std::uint32_t* count = scratch.bucketStart.data() + 1;
     scratch.corners.resize(std::size_t(cellsPerLeaf_));
     std::size_t n = 0;
+    std::uint64_t drawnCells = 0;
     const auto& leaves = tree.leaves();
     for (std::size_t li = tile.leafBegin; li < tile.leafEnd; ++li) {
       const OctreeLeaf& leaf = leaves[li];
       const AABB<D> box = tree.leafBox(leaf);
-      const double cell = (box.hi[0] - box.lo[0]) / oversampling_;
-      const double unit = cell * kAxisUnit;
-      for (int j = 0; j < cellsPerLeaf_; ++j)
-        for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell * cellOffsets_[j][k];
+      const double side = box.hi[0] - box.lo[0];
       const std::uint64_t leafHash =
           mix64(seedHash_ ^ nodeKey<D>(leaf.level, leaf.code >> (D * (kMaxTreeLevel - leaf.level))));
       // Where the field's bounds are tight over the leaf (a constant term decides the min), g
       // is known without evaluating it at each candidate.
       double leafG = constantG;
       const SpacingField<D>* leafField = &field_;  // the part of the formula that decides g in the leaf
+      std::array<int, D> cellsPerAxis;
+      cellsPerAxis.fill(oversampling_);
       if (leafG == 0) {
         const FieldOverBox<D> over = field_.overBox(box);
-        if (over.bounds.lo == over.bounds.hi) leafG = scale_ * over.bounds.lo;
+        if (over.bounds.lo == over.bounds.hi)
+          leafG = scale_ * over.bounds.lo;
+        else
+          cellsPerAxis = stratification(side, scale_ * over.bounds.lo, int(leafHash % D));
         leafField = over.field;
+      }
+      std::array<double, D> cell, unit;
+      int cells = 1;
+      for (int k = 0; k < D; ++k) {
+        cell[k] = side / cellsPerAxis[k];
+        unit[k] = cell[k] * kAxisUnit;
+        cells *= cellsPerAxis[k];
+      }
+      drawnCells += std::uint64_t(cells);
+      for (int j = 0; j < cells; ++j) {
+        int rest = j;  // cell j's digits along the axes, axis 0 fastest
+        for (int k = 0; k < D; ++k) {
+          scratch.corners[j][k] = box.lo[k] + cell[k] * (rest % cellsPerAxis[k] + 0.5 * kAxisUnit);
+          rest /= cellsPerAxis[k];
+        }
       }
       const std::size_t first = n;
       const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
       double gLo = leafG, gHi = leafG;
-      for (int j = 0; j < cellsPerLeaf_; ++j) {
+      for (int j = 0; j < cells; ++j) {
         // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
         // (the top kPriorityBits).
         const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
         Vec<D> x;
         for (int k = 0; k < D; ++k)
-          x[k] = scratch.corners[j][k] + unit * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
+          x[k] = scratch.corners[j][k] + unit[k] * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
         if (!leaf.inside && !domain_.contains(x)) continue;
         double gx = leafG;
         if (leafG == 0) {
@@ -492,6 +631,35 @@ class TileFilter {
     scratch.drawn.resize(n);
     scratch.priority.resize(n);
     if (lattice) scratch.cellOf.resize(n);
+    return drawnCells;
+  }
+
+  /// @brief The stratified cells per axis of a graded leaf: the fewest (at most L per axis)
+  /// whose cells' diameter does not exceed gLo, a lower bound of g over the leaf, so that every
+  /// point of the leaf has its cell's candidate within g. The octree guarantees L per axis
+  /// suffice (sqrt(D) side / L <= gLo); where g's bound lies above that (g varies, and leaves
+  /// come in powers of two), fewer cells keep the guarantee with fewer candidates: the axes are
+  /// refined one at a time, the coarsest first, starting from axis firstAxis (the leaf's hash:
+  /// no axis is favoured).
+  /// @param side the leaf's side; @param gLo a lower bound of g over the leaf (same units)
+  std::array<int, D> stratification(double side, double gLo, int firstAxis) const {
+    std::array<int, D> n;
+    n.fill(1);
+    const auto diameter = [&] {
+      double sum = 0;
+      for (int k = 0; k < D; ++k) sum += 1.0 / (double(n[k]) * n[k]);
+      return side * std::sqrt(sum) * (1 + 1e-12);  // slack for the candidates' rounding
+    };
+    while (diameter() > gLo) {
+      int axis = -1;
+      for (int i = 0; i < D; ++i) {
+        const int k = (firstAxis + i) % D;
+        if (n[k] < oversampling_ && (axis < 0 || n[k] < n[axis])) axis = k;
+      }
+      if (axis < 0) break;  // L per axis: what the octree guarantees
+      ++n[axis];
+    }
+    return n;
   }
 
   /// The candidates in priority order: a counting sort on the priorities, ties in generation
@@ -602,6 +770,16 @@ class TileFilter {
   /// weight 1: p99 1.091, 2: 1.083, 4: 1.072 and max 1.409, 16: 1.062 and 1.360). Tiles of one g
   /// keep the plain random order.
   static constexpr double kSpacingOrder = 8;
+  /// How far beyond the conflict distance fillGaps puts a point (relative): enough for the
+  /// rounding of y, far below the gaps' widths.
+  static constexpr double kGapPush = 1e-6;
+  /// fillGaps pushes no candidate deeper in its blocker's disk than this fraction of the conflict
+  /// distance: most pushes fail, the deep ones mostly where a shallower one's point already
+  /// went. bench/run's graded scene, 3 interleaved runs: 0 / 0.5 / 0.7 / 0.85 give gap filling
+  /// 0.273 / 0.215 / 0.179 / 0.134 thread seconds, 251.8k / 251.1k / 249.5k / 245.9k seeds,
+  /// radius-edge p99 1.0448 / 1.0448 / 1.0467 / 1.0506 and max (seed 3) 1.348 up to 0.7, 1.537
+  /// at 0.85.
+  static constexpr double kGapDepth = 0.5;
   /// A monotone approximation of log2 (exact at powers of two, within 0.09): the exponent and
   /// the mantissa's fraction.
   static double approximateLog2(double v) {
@@ -624,7 +802,7 @@ class TileFilter {
   const FixedSeeds<D>& fixed_;
   int tileLevel_;
   bool strikeSelection_;
-  std::vector<std::array<double, D>> cellOffsets_;
+  bool gapFilling_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
 };
 

@@ -64,11 +64,13 @@ std::string reportToJson(const Report& r) {
                  {"tiles", g.tiles},
                  {"lattice_tiles", g.latticeTiles},
                  {"lattice_candidates", g.latticeCandidates},
+                 {"gap_seeds", g.gapSeeds},
                  // Thread seconds summed over the workers: drawing and ordering the candidates,
-                 // loading the neighbours' seeds, the greedy selection.
+                 // loading the neighbours' seeds, the greedy selection, the gap filling.
                  {"cpu_seconds", {{"candidates", g.cpuSecondsCandidates},
                                   {"halo", g.cpuSecondsHalo},
-                                  {"select", g.cpuSecondsSelect}}},
+                                  {"select", g.cpuSecondsSelect},
+                                  {"gaps", g.cpuSecondsGaps}}},
                  {"tile_level", g.tileLevel},
                  {"max_spacing", g.maxSpacing}};
   return j.dump(2) + "\n";

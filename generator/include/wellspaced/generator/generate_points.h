@@ -32,6 +32,11 @@ struct PointGenerationOptions {
   /// buckets by class of g), instead of each candidate querying a seed grid: faster, the same
   /// points. Off only to compare the two.
   bool strikeSelection = true;
+  /// Tiles where g varies fill the gaps their greedy selection leaves: a candidate that one seed
+  /// alone conflicts with is pushed out of that seed's disk and becomes a seed if nothing
+  /// conflicts with it there (bench/run's graded scene: 10% more seeds, radius-edge p99 1.074 ->
+  /// 1.045, max 1.46-1.54 -> 1.35). Off: the plain maximal independent set of the candidates.
+  bool gapFilling = true;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 
@@ -40,7 +45,7 @@ struct PointGenerationStats {
   std::uint64_t balanceSplits = 0;       ///< leaves added by the 2:1 balance
   std::uint64_t unresolvedLeaves = 0;    ///< leaves at the depth limit still too large (0: 1-sample holds)
   int octreeDepth = 0;
-  std::uint64_t candidatesGenerated = 0; ///< L^D per leaf
+  std::uint64_t candidatesGenerated = 0; ///< stratified cells drawn (at most L^D per leaf)
   std::uint64_t candidates = 0;          ///< candidates inside the domain (the oversampling P)
   std::uint64_t points = 0;              ///< seeds (the maximal independent set S), fixed ones included
   std::uint64_t fixedPoints = 0;         ///< of which placed before the filter
@@ -50,6 +55,7 @@ struct PointGenerationStats {
   int tileLevel = 0;
   std::uint64_t blocks = 0;              ///< streamed only: octree blocks filtered one after the other
   std::uint64_t haloSeeds = 0;           ///< seeds loaded from neighbour tiles (and fixed ones), summed over tiles
+  std::uint64_t gapSeeds = 0;            ///< seeds added by the gap filling (PointGenerationOptions::gapFilling)
   double maxSpacing = 0;                 ///< sound upper bound of g over the domain's box
   double secondsOctree = 0;
   double secondsFilter = 0;              ///< oversampling and filtering (wall clock)
@@ -57,6 +63,7 @@ struct PointGenerationStats {
   double cpuSecondsCandidates = 0;       ///< of the filter, summed over workers: drawing and ordering candidates
   double cpuSecondsHalo = 0;             ///< ... loading the neighbours' seeds
   double cpuSecondsSelect = 0;           ///< ... the greedy independent set
+  double cpuSecondsGaps = 0;             ///< ... the gap filling
 };
 
 /// Seeds placed before the filter (e.g. on the domain's boundary): candidates conflict with them
