@@ -232,6 +232,13 @@ class TileFilter {
         rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
+    // The lower corner of stratified cell j of a leaf of L^D cells (axis 0 fastest), in cells,
+    // plus half a hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis);
+    // drawCandidates computes the same for the leaves of fewer cells.
+    cellOffsets_.resize(std::size_t(cellsPerLeaf_));
+    for (int j = 0; j < cellsPerLeaf_; ++j)
+      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
+        cellOffsets_[j][k] = rest % oversampling + 0.5 * kAxisUnit;
     fixedByTile_.resize(fixed.points.size());
     for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
     std::sort(fixedByTile_.begin(), fixedByTile_.end());
@@ -577,21 +584,26 @@ class TileFilter {
           cellsPerAxis = stratification(side, scale_ * over.bounds.lo, int(leafHash % D));
         leafField = over.field;
       }
-      std::array<double, D> cell, unit;
-      int cells = 1;
-      for (int k = 0; k < D; ++k) {
-        cell[k] = side / cellsPerAxis[k];
-        unit[k] = cell[k] * kAxisUnit;
-        cells *= cellsPerAxis[k];
+      std::array<double, D> unit;
+      int cells = cellsPerLeaf_;
+      if (std::all_of(cellsPerAxis.begin(), cellsPerAxis.end(), [&](int c) { return c == oversampling_; })) {
+        const double cell = side / oversampling_;
+        unit.fill(cell * kAxisUnit);
+        for (int j = 0; j < cells; ++j)
+          for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell * cellOffsets_[j][k];
+      } else {
+        std::array<double, D> cell;
+        cells = 1;
+        for (int k = 0; k < D; ++k) {
+          cell[k] = side / cellsPerAxis[k];
+          unit[k] = cell[k] * kAxisUnit;
+          cells *= cellsPerAxis[k];
+        }
+        for (int j = 0; j < cells; ++j)
+          for (int k = 0, rest = j; k < D; rest /= cellsPerAxis[k], ++k)
+            scratch.corners[j][k] = box.lo[k] + cell[k] * (rest % cellsPerAxis[k] + 0.5 * kAxisUnit);
       }
       drawnCells += std::uint64_t(cells);
-      for (int j = 0; j < cells; ++j) {
-        int rest = j;  // cell j's digits along the axes, axis 0 fastest
-        for (int k = 0; k < D; ++k) {
-          scratch.corners[j][k] = box.lo[k] + cell[k] * (rest % cellsPerAxis[k] + 0.5 * kAxisUnit);
-          rest /= cellsPerAxis[k];
-        }
-      }
       const std::size_t first = n;
       const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
       double gLo = leafG, gHi = leafG;
@@ -599,7 +611,9 @@ class TileFilter {
         // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
         // (the top kPriorityBits).
         const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
-        Vec<D> x;
+        // Written in place (kept only if inside): a copy would reload x whole from its
+        // coordinates' separate stores, a stalled store forwarding (measured: a tenth of drawing).
+        Vec<D>& x = scratch.drawn[n].x;
         for (int k = 0; k < D; ++k)
           x[k] = scratch.corners[j][k] + unit[k] * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
         if (!leaf.inside && !domain_.contains(x)) continue;
@@ -615,7 +629,7 @@ class TileFilter {
           const double key = u + order * std::max(0.0, topLog - approximateLog2(gx));
           priority = std::uint32_t(std::min(key * keyScale, double((1u << kPriorityBits) - 1)));
         }
-        scratch.drawn[n] = {x, gx};
+        scratch.drawn[n].g = gx;
         scratch.priority[n] = priority;
         if (lattice) {
           const std::uint32_t cell = firstCell + scratch.latticeOffsets[std::size_t(j)];
@@ -803,6 +817,7 @@ class TileFilter {
   int tileLevel_;
   bool strikeSelection_;
   bool gapFilling_;
+  std::vector<std::array<double, D>> cellOffsets_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
 };
 
