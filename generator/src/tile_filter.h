@@ -300,44 +300,7 @@ class TileFilter {
       filterBySeedGrid(tile, tileBox, gTop, seedsOf, fillsGaps, scale_ * g.lo, scratch, work, t0);
     if (fillsGaps) {
       const auto t3 = std::chrono::steady_clock::now();
-      // Each candidate's blocker is counted among the selection's seeds (the buckets' strikes, or
-      // filterBySeedGrid's grid of them) and, with none, among the halo's, before any gap's seed.
-      const double slope = scale_ * field_.lipschitz(tileBox);
-      if (strikeSelection_) {
-        // scratch.seeds keeps the halo alone; the selection's and the gaps' seeds in ownSeeds.
-        scratch.ownSeeds.reset(gTop);
-        scratch.ownSeeds.announce(tileBox, scale_ * g.lo, gTop, scratch.accepted.size());
-        scratch.ownSeeds.layOut();
-        for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
-        work.gapSeeds = fillGaps(
-            tileBox, slope, scratch,
-            [&](std::uint32_t i, SpacedPoint<D>& only) {
-              const int struck = scratch.buckets.strikes(i);
-              if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
-              return struck == 1 ||
-                     (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
-            },
-            [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy); },
-            [&](const Vec<D>& y, double gy) { scratch.ownSeeds.insert(y, gy); });
-      } else {
-        // scratch.seeds holds the halo's and the selection's seeds, ownSeeds the selection's.
-        scratch.blockers.resize(scratch.drawn.size());
-        for (const std::uint32_t i : scratch.order) {
-          if (scratch.chosen[i]) continue;
-          auto& [count, only] = scratch.blockers[i];
-          const SpacedPoint<D>& x = scratch.drawn[i];
-          count = scratch.ownSeeds.countConflicts(x.x, x.g, only);
-          if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
-        }
-        work.gapSeeds = fillGaps(
-            tileBox, slope, scratch,
-            [&](std::uint32_t i, SpacedPoint<D>& only) {
-              only = scratch.blockers[i].second;
-              return scratch.blockers[i].first == 1;
-            },
-            [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy); },
-            [&](const Vec<D>& y, double gy) { scratch.seeds.insert(y, gy); });
-      }
+      work.gapSeeds = fillGaps(tileBox, scale_ * g.lo, gTop, scratch);
       work.secondsGaps = secondsSince(t3);
     }
     inRegionOrder(tileBox, scratch);
@@ -504,6 +467,50 @@ class TileFilter {
   /// 1 / (1 - alpha_g): an empty ball of radius R < g(c) (its centre c conflicts with a vertex
   /// of larger g) whose other vertices lie at R where g is alpha_g R smaller; the worst tets
   /// left are of that kind (R 0.0179, edge 0.0132, g 0.018 at the centre, alpha_g 0.3).
+  /// Either selection counts the blockers among the selection's seeds (the buckets' strikes, or
+  /// filterBySeedGrid's grid of them) and, with none, among the halo's, before any gap's seed.
+  /// @param gLow, gTop bounds of g over the tile
+  /// @return the seeds added (appended to scratch.accepted)
+  std::uint64_t fillGaps(const AABB<D>& tileBox, double gLow, double gTop, FilterScratch<D>& scratch) const {
+    const double slope = scale_ * field_.lipschitz(tileBox);
+    if (strikeSelection_) {
+      // scratch.seeds keeps the halo alone; the selection's and the gaps' seeds in ownSeeds.
+      scratch.ownSeeds.reset(gTop);
+      scratch.ownSeeds.announce(tileBox, gLow, gTop, scratch.accepted.size());
+      scratch.ownSeeds.layOut();
+      for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
+      return pushIntoGaps(
+          tileBox, slope, scratch,
+          [&](std::uint32_t i, SpacedPoint<D>& only) {
+            const int struck = scratch.buckets.strikes(i);
+            if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
+            return struck == 1 ||
+                   (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
+          },
+          [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy); },
+          [&](const Vec<D>& y, double gy) { scratch.ownSeeds.insert(y, gy); });
+    } else {
+      // scratch.seeds holds the halo's and the selection's seeds, ownSeeds the selection's.
+      scratch.blockers.resize(scratch.drawn.size());
+      for (const std::uint32_t i : scratch.order) {
+        if (scratch.chosen[i]) continue;
+        auto& [count, only] = scratch.blockers[i];
+        const SpacedPoint<D>& x = scratch.drawn[i];
+        count = scratch.ownSeeds.countConflicts(x.x, x.g, only);
+        if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
+      }
+      return pushIntoGaps(
+          tileBox, slope, scratch,
+          [&](std::uint32_t i, SpacedPoint<D>& only) {
+            only = scratch.blockers[i].second;
+            return scratch.blockers[i].first == 1;
+          },
+          [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy); },
+          [&](const Vec<D>& y, double gy) { scratch.seeds.insert(y, gy); });
+    }
+  }
+
+  /// @brief fillGaps' pushes, each candidate in priority order.
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param soleBlocker soleBlocker(i, q) -> bool: whether candidate i (not chosen) is pushed,
@@ -512,22 +519,22 @@ class TileFilter {
   /// @param insert insert(y, g): a gap's seed, for conflicts()
   /// @return the seeds added (appended to scratch.accepted)
   template <class SoleBlocker, class Conflicts, class Insert>
-  std::uint64_t fillGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
-                         const SoleBlocker& soleBlocker, const Conflicts& conflicts, const Insert& insert) const {
+  std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
+                             const SoleBlocker& soleBlocker, const Conflicts& conflicts, const Insert& insert) const {
     std::uint64_t added = 0;
     for (const std::uint32_t i : scratch.order) {
       SpacedPoint<D> q;
       if (scratch.chosen[i] || !soleBlocker(i, q)) continue;
-      const SpacedPoint<D>& x = scratch.drawn[i];
-      const Vec<D> away = x.x - q.x;
+      const SpacedPoint<D>& c = scratch.drawn[i];
+      const Vec<D> away = c.x - q.x;
       const double length = norm(away);
       if (!(length > 0)) continue;
-      if (length < kGapDepth * std::min(x.g, q.g)) continue;
-      const Vec<D> y = q.x + (std::min(x.g, q.g) * (1 + kGapPush) / length) * away;
+      if (length < kGapDepth * std::min(c.g, q.g)) continue;
+      const Vec<D> y = q.x + (std::min(c.g, q.g) * (1 + kGapPush) / length) * away;
       if (!tileBox.contains(y)) continue;
       // A conflict at a lower bound of g(y) is one at g(y) (the conflict radius grows with g);
       // the relative 1e-9 covers the rounding of g and of the bound.
-      const double gLow = (x.g - slope * norm(y - x.x)) * (1 - 1e-9);
+      const double gLow = (c.g - slope * norm(y - c.x)) * (1 - 1e-9);
       if (gLow > 0 && conflicts(y, gLow)) continue;
       if (!domain_.contains(y)) continue;
       const double gy = scale_ * field_.value(y);
