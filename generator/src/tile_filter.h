@@ -433,9 +433,9 @@ class TileFilter {
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
         [&](const std::vector<SpacedPoint<D>>& halo) {
           if (fillsGaps) {
-            scratch.seeds.announce(tileBox, gLow, haloWidth, 0);
+            scratch.seeds.announce(tileBox, gapClassesFloor(gLow), haloWidth, 0);
             scratch.ownSeeds.reset(haloWidth);
-            scratch.ownSeeds.announce(tileBox, gLow, haloWidth, 0);
+            scratch.ownSeeds.announce(tileBox, gapClassesFloor(gLow), haloWidth, 0);
             scratch.ownSeeds.layOut();
           }
           scratch.seeds.layOutWith(halo);
@@ -476,7 +476,7 @@ class TileFilter {
     if (strikeSelection_) {
       // scratch.seeds keeps the halo alone; the selection's and the gaps' seeds in ownSeeds.
       scratch.ownSeeds.reset(gTop);
-      scratch.ownSeeds.announce(tileBox, gLow, gTop, scratch.accepted.size());
+      scratch.ownSeeds.announce(tileBox, gapClassesFloor(gLow), gTop, scratch.accepted.size());
       scratch.ownSeeds.layOut();
       for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
       return pushIntoGaps(
@@ -509,6 +509,11 @@ class TileFilter {
           [&](const Vec<D>& y, double gy) { scratch.seeds.insert(y, gy); });
     }
   }
+
+  /// The least g a grid that takes the gaps' seeds is announced for, from a sound lower bound
+  /// gLow of g over the tile: a hair below, for a value rounded below its bound (a seed of a
+  /// class not announced would be refused).
+  static double gapClassesFloor(double gLow) { return gLow * (1 - 1e-9); }
 
   /// @brief fillGaps' pushes, each candidate in priority order.
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
