@@ -458,10 +458,8 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
     return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
   };
   // Into tile order, each tile's candidates in generation order: the runs' places in order
-  // (serially), then the moves (the lists in parallel).
-  std::vector<Candidate> candidates;
-  reserveLarge(candidates, total);
-  candidates.resize(total);
+  // (serially), then the moves (the lists in parallel, which also fault the array's pages in).
+  LargeArray<Candidate> candidates(total);
   {
     std::vector<std::size_t> next(tiles.size());
     for (std::size_t t = 0; t < tiles.size(); ++t) next[t] = tiles[t].begin;
@@ -477,8 +475,10 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t l) {
       std::size_t i = 0;
-      for (const Run& r : runs[l])
-        for (std::size_t k = 0; k < r.count; ++k) candidates[r.target + k] = lists[l].data[i++];
+      for (const Run& r : runs[l]) {
+        std::memcpy(candidates.data() + r.target, lists[l].data + i, r.count * sizeof(Candidate));
+        i += r.count;
+      }
     });
   });
   std::vector<std::vector<Run>>().swap(runs);

@@ -79,7 +79,7 @@ class SeedPool {
   SeedPool(const SeedPool&) = delete;
   SeedPool& operator=(const SeedPool&) = delete;
   ~SeedPool() {
-    for (const auto& [block, bytes] : blocks_) munmap(block, bytes);
+    for (const auto& [block, bytes] : blocks_) unmapHugePages(block, bytes);
   }
 
   /// Copy [first, last) into the pool; the copy stays valid as long as the pool.
@@ -88,7 +88,7 @@ class SeedPool {
     const std::size_t n = std::size_t(last - first);
     if (n > room_) {
       const std::size_t bytes = (n * sizeof(SpacedPoint<D>) / kHugePage + 1) * kHugePage;
-      void* block = mapAligned(bytes);
+      void* block = mapHugePages(bytes);
       blocks_.emplace_back(block, bytes);
       next_ = static_cast<SpacedPoint<D>*>(block);
       room_ = bytes / sizeof(SpacedPoint<D>);
@@ -102,19 +102,6 @@ class SeedPool {
  private:
   static constexpr std::size_t kHugePage = std::size_t{1} << 21;
 
-  /// bytes (a multiple of kHugePage) of fresh memory at a huge page boundary, advised to use
-  /// huge pages.
-  static void* mapAligned(std::size_t bytes) {
-    void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (raw == MAP_FAILED) throw std::bad_alloc();
-    const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
-    const std::uintptr_t aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
-    const std::size_t head = aligned - start;  // unmap what sticks out on either side
-    if (head > 0) munmap(raw, head);
-    munmap(reinterpret_cast<void*>(aligned + bytes), kHugePage - head);
-    adviseHugePages(reinterpret_cast<void*>(aligned), bytes);
-    return reinterpret_cast<void*>(aligned);
-  }
 
   std::vector<std::pair<void*, std::size_t>> blocks_;  ///< (start, bytes)
   SpacedPoint<D>* next_ = nullptr;

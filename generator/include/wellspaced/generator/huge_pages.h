@@ -10,6 +10,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 namespace wellspaced {
@@ -27,6 +29,58 @@ inline void adviseHugePages(const void* data, std::size_t bytes) {
   (void)bytes;
 #endif
 }
+
+/// @brief bytes of fresh memory (rounded up to whole 2 MiB pages) at a 2 MiB boundary, advised
+/// onto huge pages; release with unmapHugePages(p, bytes) and the same bytes.
+/// @throw std::bad_alloc if the system refuses the memory
+inline void* mapHugePages(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{1} << 21;
+  bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+  void* raw = mmap(nullptr, bytes + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = (start + kHuge - 1) & ~(kHuge - 1);
+  const std::size_t head = aligned - start;  // unmap what sticks out on either side
+  if (head > 0) munmap(raw, head);
+  munmap(reinterpret_cast<void*>(aligned + bytes), kHuge - head);
+  adviseHugePages(reinterpret_cast<void*>(aligned), bytes);
+  return reinterpret_cast<void*>(aligned);
+}
+
+/// Release memory of mapHugePages(bytes).
+inline void unmapHugePages(void* p, std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{1} << 21;
+  if (p) munmap(p, (bytes + kHuge - 1) / kHuge * kHuge);
+}
+
+/// @brief n elements of a trivially copyable T, advised onto huge pages, left uninitialized: the
+/// threads that first write them fault their pages in (a vector's resize zeroes them all first,
+/// on one thread: measured on the 10^6 cube's surface candidates, 7.5-30 ms of the boundary
+/// pass). From the allocator, like a vector's memory, so that what was freed before is reused.
+template <class T>
+class LargeArray {
+  static_assert(std::is_trivially_copyable_v<T>, "LargeArray leaves its elements uninitialized");
+
+ public:
+  /// @throw std::bad_alloc if the system refuses the memory
+  explicit LargeArray(std::size_t n) : data_(static_cast<T*>(::operator new(n * sizeof(T)))), size_(n) {
+    if (n * sizeof(T) >= (std::size_t{1} << 21)) adviseHugePages(data_, n * sizeof(T));
+  }
+  LargeArray(const LargeArray&) = delete;
+  LargeArray& operator=(const LargeArray&) = delete;
+  ~LargeArray() { ::operator delete(data_); }
+
+  T* data() { return data_; }
+  std::size_t size() const { return size_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
+
+ private:
+  T* data_;
+  std::size_t size_;
+};
 
 /// Room for n elements in v, advised onto huge pages when that is at least one huge page (2 MiB;
 /// smaller buffers mostly come from memory the allocator has touched already). Measured on the
