@@ -199,10 +199,10 @@ class CandidateBuckets {
       std::uint32_t n;
       std::memcpy(&n, strikes + s, sizeof n);
       const std::uint32_t hit = kLaneBytes[conflict];
-      const std::uint32_t first = hit & ~(n | (n >> 1)) & 0x01010101u;  // struck now for the first time
+      const std::uint32_t firstHit = hit & ~(n | (n >> 1)) & 0x01010101u;  // struck now for the first time
       n += hit & ~(n >> 1) & 0x01010101u;
       std::memcpy(strikes + s, &n, sizeof n);
-      const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(first))), _mm_setzero_si128());
+      const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(firstHit))), _mm_setzero_si128());
       auto* strikerLanes = reinterpret_cast<__m128i*>(striker + s);
       _mm_storeu_si128(strikerLanes, _mm_blendv_epi8(_mm_loadu_si128(strikerLanes), ids, firstLanes));
     }
