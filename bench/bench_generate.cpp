@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
                 r.peakBytes / double(r.report.points));
   }
   // Phases (wall seconds); "filter" splits into the workers' thread seconds for drawing and
-  // ordering the candidates, loading the neighbours' seeds and the greedy selection.
+  // ordering the candidates, loading the neighbours' seeds, the greedy selection and the gap
+  // filling.
   std::printf("\n%-18s %8s %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s %8s\n", "phases (s)", "grid", "boundary", "octree",
               "filter", "merge", "write", "other", "us/seed", "cand", "halo", "select", "gaps");
   for (const Row& r : rows) {

@@ -81,20 +81,28 @@ struct Run {
   PointGenerationResult<D> result;
 };
 
+/// The generation of the field over the domain, with the scale of beta = 0.4.
 template <int D>
-Run<D> runScene(std::uint64_t sceneSeed, double cap, int threads = 0, std::uint64_t seed = 7) {
-  std::mt19937_64 rng(sceneSeed);
+Run<D> runOn(CsgNode<D> domain, FieldPtr<D> field, const PointGenerationOptions& o) {
   Run<D> run;
-  run.domain = std::make_unique<CsgDomain<D>>(randomDomain<D>(rng));
-  run.field = randomSpacing<D>(rng, cap);
+  run.domain = std::make_unique<CsgDomain<D>>(std::move(domain));
+  run.field = std::move(field);
   run.alpha = boundLipschitz(*run.field, run.domain->bounds()).alpha;
   const double beta = 0.4;
   run.scale = run.alpha >= beta ? beta / run.alpha : 1;
+  run.result = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+  return run;
+}
+
+template <int D>
+Run<D> runScene(std::uint64_t sceneSeed, double cap, int threads = 0, std::uint64_t seed = 7) {
+  std::mt19937_64 rng(sceneSeed);
+  CsgNode<D> domain = randomDomain<D>(rng);
+  FieldPtr<D> field = randomSpacing<D>(rng, cap);
   PointGenerationOptions o;
   o.seed = seed;
   o.threads = threads;
-  run.result = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
-  return run;
+  return runOn<D>(std::move(domain), std::move(field), o);
 }
 
 template <int D>
@@ -695,18 +703,14 @@ void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
     std::mt19937_64 rng(s);
     std::uniform_real_distribution<double> u(0, 1);
-    Run<D> run;
-    run.domain = std::make_unique<CsgDomain<D>>(randomDomain<D>(rng));
+    CsgNode<D> domain = randomDomain<D>(rng);
     std::vector<FieldPtr<D>> terms;
     for (int k = 0; k < 2; ++k)
       terms.push_back(makePointFeature<D>(uniformIn(unitBox<D>(), rng), size * (1 + u(rng)), 0.1 + 0.3 * u(rng)));
-    run.field = makeMinField<D>(std::move(terms));
-    run.alpha = boundLipschitz(*run.field, run.domain->bounds()).alpha;
-    run.scale = run.alpha >= 0.4 ? 0.4 / run.alpha : 1;
     PointGenerationOptions o;
     o.seed = 7;
     o.threads = 2;
-    run.result = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+    const Run<D> run = runOn<D>(std::move(domain), makeMinField<D>(std::move(terms)), o);
     o.gapFilling = false;
     const PointGenerationResult<D> plain = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
     EXPECT_EQ(plain.stats.gapSeeds, 0u);
@@ -805,7 +809,8 @@ TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
 }
 
 // The filter's seed grid answers what a scan of all seeds answers (whether one conflicts, how
-// many up to 2, and which when one does), with the same arithmetic: seeds of many spacing classes (also above the queries' gTop), crowded cells (lists beyond the
+// many up to 2, and which when one does), with the same arithmetic: seeds of many spacing
+// classes (also above the queries' gTop), crowded cells (lists beyond the
 // cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of
 // the conflict distance.
 TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {

@@ -152,26 +152,23 @@ class CandidateBuckets {
   }
 
   /// The exact test on the slots [first, last), one at a time.
+  /// A strike is counted without branches (they would be unpredictable).
   void strikeScalar(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first, std::uint32_t last) {
     for (std::uint32_t s = first; s < last; ++s) {
       Vec<D> p;
       for (int a = 0; a < D; ++a) p[a] = coordinates_[a][s];
-      count(strikes_.data(), striker_.data(), s, id, conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s]));
+      const bool conflict = conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s]);
+      const std::uint8_t n = strikes_[s];
+      striker_[s] = conflict && n == 0 ? id : striker_[s];
+      strikes_[s] = std::uint8_t(n + (conflict && n < 2));
     }
-  }
-
-  /// Count a strike of seed id on slot s if conflict, without branches (they would be
-  /// unpredictable). The arrays come as locals: stores through a byte pointer could otherwise
-  /// alias the members, which every iteration would then reload.
-  static void count(std::uint8_t* strikes, std::uint32_t* striker, std::uint32_t s, std::uint32_t id, bool conflict) {
-    const std::uint8_t n = strikes[s];
-    striker[s] = conflict && n == 0 ? id : striker[s];
-    strikes[s] = std::uint8_t(n + (conflict && n < 2));
   }
 
   /// @brief The same test, 4 slots at a time in AVX2 doubles: the same operations in the same
   /// order as conflictDistance2 and conflictRadius2 (and no fused multiply-add), hence the same
-  /// answers to the bit. Returns the first slot it left (fewer than 4 before last).
+  /// answers to the bit. Returns the first slot it left (fewer than 4 before last). The arrays
+  /// are read through locals: stores through a byte pointer could alias the members, which
+  /// every iteration would then reload.
   [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id,
                                                    std::uint32_t first, std::uint32_t last) {
     __m256d x[D];

@@ -331,8 +331,7 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
   }
   stats.blocks = blocks.size();
   const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level,
-                             options.strikeSelection,
-                             options.gapFilling);
+                             options.strikeSelection, options.gapFilling);
   BlockStream<D> stream(builder, filter, plan.level, blocks, options.threads, sink, stats);
   stream.run(options.progress);
   return stats;

@@ -87,7 +87,7 @@ class SeedPool {
   const SpacedPoint<D>* keep(const SpacedPoint<D>* first, const SpacedPoint<D>* last) {
     const std::size_t n = std::size_t(last - first);
     if (n > room_) {
-      const std::size_t bytes = (n * sizeof(SpacedPoint<D>) / kHugePage + 1) * kHugePage;
+      const std::size_t bytes = wholeHugePages(n * sizeof(SpacedPoint<D>));
       void* block = mapHugePages(bytes);
       blocks_.emplace_back(block, bytes);
       next_ = static_cast<SpacedPoint<D>*>(block);
@@ -100,9 +100,6 @@ class SeedPool {
   }
 
  private:
-  static constexpr std::size_t kHugePage = std::size_t{1} << 21;
-
-
   std::vector<std::pair<void*, std::size_t>> blocks_;  ///< (start, bytes)
   SpacedPoint<D>* next_ = nullptr;
   std::size_t room_ = 0;  ///< seeds that still fit in the last block
@@ -192,7 +189,7 @@ struct FilterScratch {
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
   std::vector<std::uint8_t> chosen;           ///< graded tiles: whether drawn[i] was accepted
   std::vector<std::pair<int, SpacedPoint<D>>> blockers;  ///< filterBySeedGrid's gaps: per candidate, its blockers
-  TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds (and, striking, the gaps')
+  TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds and the gaps'
   CandidateLattice<D> cells;                  ///< the tile's candidates by cell
   CandidateBuckets<D> buckets;                ///< graded tiles: the candidates by class of g and bucket
   std::vector<std::uint32_t> latticeOffsets;  ///< per stratified cell of a leaf: its offset from the leaf's first
@@ -219,13 +216,6 @@ class TileFilter {
         rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
-    // The lower corner of stratified cell j of a leaf of L^D cells (axis 0 fastest), in cells,
-    // plus half a hash step (candidates at the centres of the 2^kBitsPerAxis steps per axis);
-    // drawCandidates computes the same for the leaves of fewer cells.
-    cellOffsets_.resize(std::size_t(cellsPerLeaf_));
-    for (int j = 0; j < cellsPerLeaf_; ++j)
-      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling)
-        cellOffsets_[j][k] = rest % oversampling + 0.5 * kAxisUnit;
     fixedByTile_.resize(fixed.points.size());
     for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
     std::sort(fixedByTile_.begin(), fixedByTile_.end());
@@ -284,7 +274,7 @@ class TileFilter {
     else if (strikeSelection_)
       filterGraded(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     else
-      filterBySeedGrid(tile, tileBox, gTop, seedsOf, fillsGaps, scale_ * g.lo, scratch, work, t0);
+      filterBySeedGrid(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     if (fillsGaps) {
       const auto t3 = std::chrono::steady_clock::now();
       work.gapSeeds = fillGaps(tileBox, scale_ * g.lo, gTop, scratch);
@@ -319,11 +309,16 @@ class TileFilter {
     const double cell = (tileBox.hi[0] - tileBox.lo[0]) / double(side);
     if (CandidateLattice<D>::reachOf(g, 1 / cell) > CandidateLattice<D>::kMaxReach) return std::nullopt;
     scratch.cells.reset(tileBox.lo, cell, side, g);
-    // Stratified cell j of a leaf: its digits along the axes as in drawCandidates (axis 0 fastest).
-    scratch.latticeOffsets.assign(std::size_t(cellsPerLeaf_), 0);
-    for (int j = 0; j < cellsPerLeaf_; ++j)
-      for (int k = 0, rest = j; k < D; ++k, rest /= oversampling_)
-        scratch.latticeOffsets[std::size_t(j)] += std::uint32_t(std::size_t(rest % oversampling_) * scratch.cells.stride(k));
+    // Stratified cell j of a leaf: its offset in the lattice from its digits, as drawCandidates
+    // numbers the cells.
+    scratch.latticeOffsets.resize(std::size_t(cellsPerLeaf_));
+    std::array<int, D> full;
+    full.fill(oversampling_);
+    forEachCell(full, [&](int j, const std::array<int, D>& digit) {
+      std::size_t offset = 0;
+      for (int k = 0; k < D; ++k) offset += std::size_t(digit[k]) * scratch.cells.stride(k);
+      scratch.latticeOffsets[std::size_t(j)] = std::uint32_t(offset);
+    });
     return l;
   }
 
@@ -409,29 +404,17 @@ class TileFilter {
 
   /// @brief The reference selection (PointGenerationOptions::strikeSelection off): every
   /// candidate in priority order queries a seed grid of the halo's seeds and the accepted ones.
-  /// @param fillsGaps whether fillGaps follows (the grid must then take seeds anywhere in the tile)
-  /// @param gLow a lower bound of g over the tile
   template <class SeedsOf>
   void filterBySeedGrid(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
-                        bool fillsGaps, double gLow, FilterScratch<D>& scratch, TileWork& work,
-                        std::chrono::steady_clock::time_point t0) const {
+                        FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     scratch.chosen.assign(scratch.drawn.size(), 0);
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
-        [&](const std::vector<SpacedPoint<D>>& halo) {
-          if (fillsGaps) {
-            scratch.seeds.announce(tileBox, gapClassesFloor(gLow), haloWidth, 0);
-            scratch.ownSeeds.reset(haloWidth);
-            scratch.ownSeeds.announce(tileBox, gapClassesFloor(gLow), haloWidth, 0);
-            scratch.ownSeeds.layOut();
-          }
-          scratch.seeds.layOutWith(halo);
-        },
+        [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
         [&](std::uint32_t i) { return !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g); },
         [&](std::uint32_t i) {
           scratch.chosen[i] = 1;
           scratch.seeds.insert(scratch.drawn[i].x, scratch.drawn[i].g);
-          if (fillsGaps) scratch.ownSeeds.insert(scratch.drawn[i].x, scratch.drawn[i].g);
         });
   }
 
@@ -455,29 +438,20 @@ class TileFilter {
   /// of larger g) whose other vertices lie at R where g is alpha_g R smaller; the worst tets
   /// left are of that kind (R 0.0179, edge 0.0132, g 0.018 at the centre, alpha_g 0.3).
   /// Either selection counts the blockers among the selection's seeds (the buckets' strikes, or
-  /// filterBySeedGrid's grid of them) and, with none, among the halo's, before any gap's seed.
+  /// for filterBySeedGrid their grid, ownSeeds) and, with none, among the halo's, before any
+  /// gap's seed.
   /// @param gLow, gTop bounds of g over the tile
   /// @return the seeds added (appended to scratch.accepted)
   std::uint64_t fillGaps(const AABB<D>& tileBox, double gLow, double gTop, FilterScratch<D>& scratch) const {
-    const double slope = scale_ * field_.lipschitz(tileBox);
-    if (strikeSelection_) {
-      // scratch.seeds keeps the halo alone; the selection's and the gaps' seeds in ownSeeds.
-      scratch.ownSeeds.reset(gTop);
-      scratch.ownSeeds.announce(tileBox, gapClassesFloor(gLow), gTop, scratch.accepted.size());
-      scratch.ownSeeds.layOut();
-      for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
-      return pushIntoGaps(
-          tileBox, slope, scratch,
-          [&](std::uint32_t i, SpacedPoint<D>& only) {
-            const int struck = scratch.buckets.strikes(i);
-            if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
-            return struck == 1 ||
-                   (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
-          },
-          [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy); },
-          [&](const Vec<D>& y, double gy) { scratch.ownSeeds.insert(y, gy); });
-    } else {
-      // scratch.seeds holds the halo's and the selection's seeds, ownSeeds the selection's.
+    // ownSeeds: the selection's seeds, then the gaps' (announced a hair below the tile's lower
+    // bound of g, for a value rounded below its bound: a seed of a class not announced would be
+    // refused). scratch.seeds keeps the halo's (and, for filterBySeedGrid, the selection's).
+    scratch.ownSeeds.reset(gTop);
+    scratch.ownSeeds.announce(tileBox, gLow * (1 - 1e-9), gTop, scratch.accepted.size());
+    scratch.ownSeeds.layOut();
+    for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
+    if (!strikeSelection_) {
+      // The blockers counted before any gap's seed goes into ownSeeds.
       scratch.blockers.resize(scratch.drawn.size());
       for (const std::uint32_t i : scratch.order) {
         if (scratch.chosen[i]) continue;
@@ -486,33 +460,32 @@ class TileFilter {
         count = scratch.ownSeeds.countConflicts(x.x, x.g, only);
         if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
       }
-      return pushIntoGaps(
-          tileBox, slope, scratch,
-          [&](std::uint32_t i, SpacedPoint<D>& only) {
-            only = scratch.blockers[i].second;
-            return scratch.blockers[i].first == 1;
-          },
-          [&](const Vec<D>& y, double gy) { return scratch.seeds.conflicts(y, gy); },
-          [&](const Vec<D>& y, double gy) { scratch.seeds.insert(y, gy); });
     }
+    return pushIntoGaps(tileBox, scale_ * field_.lipschitz(tileBox), scratch, [&](std::uint32_t i, SpacedPoint<D>& only) {
+      if (!strikeSelection_) {
+        only = scratch.blockers[i].second;
+        return scratch.blockers[i].first == 1;
+      }
+      // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
+      const int struck = scratch.buckets.strikes(i);
+      if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
+      return struck == 1 ||
+             (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
+    });
   }
-
-  /// The least g a grid that takes the gaps' seeds is announced for, from a sound lower bound
-  /// gLow of g over the tile: a hair below, for a value rounded below its bound (a seed of a
-  /// class not announced would be refused).
-  static double gapClassesFloor(double gLow) { return gLow * (1 - 1e-9); }
 
   /// @brief fillGaps' pushes, each candidate in priority order.
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param soleBlocker soleBlocker(i, q) -> bool: whether candidate i (not chosen) is pushed,
   ///        from q
-  /// @param conflicts conflicts(y, g) -> bool: whether a seed (the gaps' too) conflicts with (y, g)
-  /// @param insert insert(y, g): a gap's seed, for conflicts()
-  /// @return the seeds added (appended to scratch.accepted)
-  template <class SoleBlocker, class Conflicts, class Insert>
+  /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
+  template <class SoleBlocker>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
-                             const SoleBlocker& soleBlocker, const Conflicts& conflicts, const Insert& insert) const {
+                             const SoleBlocker& soleBlocker) const {
+    const auto conflicts = [&](const Vec<D>& y, double gy) {
+      return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy);
+    };
     std::uint64_t added = 0;
     for (const std::uint32_t i : scratch.order) {
       SpacedPoint<D> q;
@@ -531,7 +504,7 @@ class TileFilter {
       if (!domain_.contains(y)) continue;
       const double gy = scale_ * field_.value(y);
       if (conflicts(y, gy)) continue;
-      insert(y, gy);
+      scratch.ownSeeds.insert(y, gy);
       scratch.accepted.push_back({y, gy});
       ++added;
     }
@@ -583,25 +556,16 @@ class TileFilter {
           cellsPerAxis = stratification(side, scale_ * over.bounds.lo, int(leafHash % D));
         leafField = over.field;
       }
-      std::array<double, D> unit;
-      int cells = cellsPerLeaf_;
-      if (std::all_of(cellsPerAxis.begin(), cellsPerAxis.end(), [&](int c) { return c == oversampling_; })) {
-        const double cell = side / oversampling_;
-        unit.fill(cell * kAxisUnit);
-        for (int j = 0; j < cells; ++j)
-          for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell * cellOffsets_[j][k];
-      } else {
-        std::array<double, D> cell;
-        cells = 1;
-        for (int k = 0; k < D; ++k) {
-          cell[k] = side / cellsPerAxis[k];
-          unit[k] = cell[k] * kAxisUnit;
-          cells *= cellsPerAxis[k];
-        }
-        for (int j = 0; j < cells; ++j)
-          for (int k = 0, rest = j; k < D; rest /= cellsPerAxis[k], ++k)
-            scratch.corners[j][k] = box.lo[k] + cell[k] * (rest % cellsPerAxis[k] + 0.5 * kAxisUnit);
+      std::array<double, D> cell, unit;
+      for (int k = 0; k < D; ++k) {
+        cell[k] = side / cellsPerAxis[k];
+        unit[k] = cell[k] * kAxisUnit;
       }
+      // A cell's lower corner, plus half a hash step (candidates at the centres of the
+      // 2^kBitsPerAxis steps per axis).
+      const int cells = forEachCell(cellsPerAxis, [&](int j, const std::array<int, D>& digit) {
+        for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell[k] * (digit[k] + 0.5 * kAxisUnit);
+      });
       drawnCells += std::uint64_t(cells);
       const std::size_t first = n;
       const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
@@ -645,6 +609,21 @@ class TileFilter {
     scratch.priority.resize(n);
     if (lattice) scratch.cellOf.resize(n);
     return drawnCells;
+  }
+
+  /// @brief visit(j, digits) for the cells j of a leaf stratified cellsPerAxis[0] x ... per
+  /// axis, in order, axis 0's digit fastest (counted up, not divided out: drawing calls it for
+  /// every leaf). Returns the number of cells.
+  template <class Visit>
+  static int forEachCell(const std::array<int, D>& cellsPerAxis, const Visit& visit) {
+    int cells = 1;
+    for (const int n : cellsPerAxis) cells *= n;
+    std::array<int, D> digit{};
+    for (int j = 0; j < cells; ++j) {
+      visit(j, digit);
+      for (int k = 0; k < D && ++digit[k] == cellsPerAxis[k]; ++k) digit[k] = 0;
+    }
+    return cells;
   }
 
   /// @brief The stratified cells per axis of a graded leaf: the fewest (at most L per axis)
@@ -816,7 +795,6 @@ class TileFilter {
   int tileLevel_;
   bool strikeSelection_;
   bool gapFilling_;
-  std::vector<std::array<double, D>> cellOffsets_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
 };
 

@@ -16,13 +16,20 @@
 
 namespace wellspaced {
 
+constexpr std::size_t kHugePageBytes = std::size_t{1} << 21;
+
+/// bytes rounded up to whole huge pages.
+inline std::size_t wholeHugePages(std::size_t bytes) {
+  return (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+}
+
 /// Ask the kernel to back the whole 2 MiB pages of [data, data + bytes) with huge pages (a hint:
 /// nothing happens where the system does not support it).
 inline void adviseHugePages(const void* data, std::size_t bytes) {
 #ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  constexpr std::uintptr_t kMask = kHugePageBytes - 1;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kMask) & ~kMask;
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~kMask;
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 #else
   (void)data;
@@ -34,23 +41,30 @@ inline void adviseHugePages(const void* data, std::size_t bytes) {
 /// onto huge pages; release with unmapHugePages(p, bytes) and the same bytes.
 /// @throw std::bad_alloc if the system refuses the memory
 inline void* mapHugePages(std::size_t bytes) {
-  constexpr std::size_t kHuge = std::size_t{1} << 21;
-  bytes = (bytes + kHuge - 1) / kHuge * kHuge;
-  void* raw = mmap(nullptr, bytes + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  bytes = wholeHugePages(bytes);
+  void* raw = mmap(nullptr, bytes + kHugePageBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
-  const std::uintptr_t aligned = (start + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t aligned = wholeHugePages(start);
   const std::size_t head = aligned - start;  // unmap what sticks out on either side
   if (head > 0) munmap(raw, head);
-  munmap(reinterpret_cast<void*>(aligned + bytes), kHuge - head);
+  munmap(reinterpret_cast<void*>(aligned + bytes), kHugePageBytes - head);
   adviseHugePages(reinterpret_cast<void*>(aligned), bytes);
   return reinterpret_cast<void*>(aligned);
 }
 
 /// Release memory of mapHugePages(bytes).
 inline void unmapHugePages(void* p, std::size_t bytes) {
-  constexpr std::size_t kHuge = std::size_t{1} << 21;
-  if (p) munmap(p, (bytes + kHuge - 1) / kHuge * kHuge);
+  if (p) munmap(p, wholeHugePages(bytes));
+}
+
+/// @brief Advise a large buffer of the allocator's onto huge pages: at least one huge page
+/// (smaller buffers mostly come from memory the allocator has touched already). Measured on the
+/// 10^5 cube with 2 threads, 12 interleaved runs: from 4 MiB to 2 MiB the octree's median went
+/// 10.6 -> 5.3 ms (its levels of 2-4 MiB faulted 4 KiB pages from both threads at once; with 1
+/// thread it takes 5.0 ms either way), the 10^6 cube and the graded scene did not change.
+inline void adviseLargeBuffer(const void* data, std::size_t bytes) {
+  if (bytes >= kHugePageBytes) adviseHugePages(data, bytes);
 }
 
 /// @brief n elements of a trivially copyable T, advised onto huge pages, left uninitialized: the
@@ -64,7 +78,7 @@ class LargeArray {
  public:
   /// @throw std::bad_alloc if the system refuses the memory
   explicit LargeArray(std::size_t n) : data_(static_cast<T*>(::operator new(n * sizeof(T)))), size_(n) {
-    if (n * sizeof(T) >= (std::size_t{1} << 21)) adviseHugePages(data_, n * sizeof(T));
+    adviseLargeBuffer(data_, n * sizeof(T));
   }
   LargeArray(const LargeArray&) = delete;
   LargeArray& operator=(const LargeArray&) = delete;
@@ -82,15 +96,11 @@ class LargeArray {
   std::size_t size_;
 };
 
-/// Room for n elements in v, advised onto huge pages when that is at least one huge page (2 MiB;
-/// smaller buffers mostly come from memory the allocator has touched already). Measured on the
-/// 10^5 cube with 2 threads, 12 interleaved runs: from 4 MiB to 2 MiB the octree's median went
-/// 10.6 -> 5.3 ms (its levels of 2-4 MiB faulted 4 KiB pages from both threads at once; with 1
-/// thread it takes 5.0 ms either way), the 10^6 cube and the graded scene did not change.
+/// Room for n elements in v, advised onto huge pages when large (adviseLargeBuffer).
 template <class T>
 void reserveLarge(std::vector<T>& v, std::size_t n) {
   v.reserve(n);
-  if (n * sizeof(T) >= (std::size_t{1} << 21)) adviseHugePages(v.data(), n * sizeof(T));
+  adviseLargeBuffer(v.data(), n * sizeof(T));
 }
 
 }  // namespace wellspaced
