@@ -594,6 +594,33 @@ TEST(Octree, ConstantSpacingIsOneUniformBlock) {
                          ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2, round.rootSide()).leaves));
 }
 
+TEST(Octree, RootSideFitsTheSpacingOfMostSeeds) {
+  // g = 0.0125 in a slab x < w of the unit cube (a box feature of grading 100 rises to the
+  // constant 0.02 within 1e-4), 0.02 elsewhere. Seeds per unit volume go as 1 / g^3: the slab
+  // holds the most seeds when w = 0.5, the rest when w = 0.05 (0.05 / 0.0125^3 < 0.95 / 0.02^3).
+  // The leaves of that spacing fill kLeafFill of their threshold: the root is a power of two of
+  // them. (Aligned on the smallest g, the bounds' 0.0125, the leaves where g = 0.02 would fill
+  // 0.56 and take 4x the candidates.)
+  CsgDomain<3> cube(boxNode(unitBox<3>()));
+  const auto leafOf = [](double g) { return BalancedOctree<3>::kLeafFill * 2 * g / std::sqrt(3.0); };
+  const auto isPowerOfTwo = [](double ratio) {
+    int exponent = 0;
+    return std::frexp(ratio, &exponent) == 0.5;
+  };
+  for (const double w : {0.5, 0.05}) {
+    std::vector<FieldPtr<3>> terms;
+    terms.push_back(makeConstantField<3>(0.02));
+    terms.push_back(makeBoxFeature<3>(AABB<3>{Vec<3>{{-1, -1, -1}}, Vec<3>{{w, 2, 2}}}, 0.0125, 100));
+    const auto field = makeMinField<3>(std::move(terms));
+    const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
+    const double dominant = w == 0.5 ? 0.0125 : 0.02, other = w == 0.5 ? 0.02 : 0.0125;
+    EXPECT_TRUE(isPowerOfTwo(rootSide / leafOf(dominant))) << "w " << w << ": root " << rootSide;
+    EXPECT_FALSE(isPowerOfTwo(rootSide / leafOf(other))) << "w " << w << ": root " << rootSide;
+    EXPECT_GE(rootSide, 1.0);
+    EXPECT_LT(rootSide, 2.0);
+  }
+}
+
 TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
   const auto field = makeConstantField<3>(0.1);
@@ -697,7 +724,7 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
 /// boundary, where candidates are not cut off) tested against every seed. Its seeds keep the
 /// guarantees (spacing, coverage, membership).
 template <int D>
-void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size) {
+void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size, int probesPerScene) {
   std::uint64_t probes = 0, freeWith = 0, freeWithout = 0, gapSeeds = 0;
   for (std::uint64_t s = firstSeed; s < firstSeed + 6; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
@@ -724,7 +751,7 @@ void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size) {
       return true;
     };
     const AABB<D> box = run.domain->bounds();
-    for (int k = 0; k < 30000; ++k) {
+    for (int k = 0; k < probesPerScene; ++k) {
       const Vec<D> x = uniformIn(box, probeRng);
       const double gx = run.scale * run.field->value(x);
       if (run.domain->signedBound(x) > -2 * gx) continue;
@@ -739,9 +766,10 @@ void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size) {
   EXPECT_LT(3 * freeWith, freeWithout);
 }
 
-TEST(Generator, GapFillingLeavesFewerFreePoints3D) { checkGapFillingOnRandomScenes<3>(300, 0.01); }
+// 3D sets have fewer gaps per probe: more probes keep enough free ones without gap filling.
+TEST(Generator, GapFillingLeavesFewerFreePoints3D) { checkGapFillingOnRandomScenes<3>(300, 0.01, 80000); }
 
-TEST(Generator, GapFillingLeavesFewerFreePoints2D) { checkGapFillingOnRandomScenes<2>(320, 0.002); }
+TEST(Generator, GapFillingLeavesFewerFreePoints2D) { checkGapFillingOnRandomScenes<2>(320, 0.002, 30000); }
 
 /// Random scenes, with constant spacing and with the random formulas (whose constant parts have
 /// lattice tiles too), selected by strike-out (lattices and buckets) and through the seed grid

@@ -32,7 +32,9 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   report("octree", 0);
   // Held so that its leaves are freed before the seeds are merged (the peak memory).
   std::optional<BalancedOctree<D>> tree;
-  tree.emplace(domain, field, scale, treeOptionsOf(options));
+  OctreeOptions treeOptions = treeOptionsOf(options);
+  treeOptions.rootSide = octreeRootSide(domain, field, scale, L);
+  tree.emplace(domain, field, scale, treeOptions);
   const auto& leaves = tree->leaves();
   stats.octreeLeaves = leaves.size();
   stats.balanceSplits = tree->balanceSplits();
@@ -50,11 +52,11 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   t0 = std::chrono::steady_clock::now();
   int minLeafLevel = kMaxTreeLevel;
   for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
-  const TilePlan plan = planTiles(domain, field, scale, leaves.size(), minLeafLevel, L);
+  const TilePlan plan = planTiles(domain, field, scale, tree->rootSide(), leaves.size(), minLeafLevel, L);
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
 
-  const TileFilter<D> filter(domain, field, scale, L, options.seed, fixed, plan.level, options.strikeSelection,
+  const TileFilter<D> filter(domain, field, scale, L, tree->rootSide(), options.seed, fixed, plan.level, options.strikeSelection,
                              options.gapFilling);
   const std::vector<Tile> tiles = filter.tilesOf(leaves);
   stats.tiles = tiles.size();

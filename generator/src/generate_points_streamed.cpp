@@ -43,10 +43,13 @@ class BlockBuilder {
   BlockBuilder(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                const PointGenerationOptions& options)
       : domain_(domain), field_(field), scale_(scale), options_(options),
-        coarsest_(BalancedOctree<D>::coarsestLeafLevel(domain, field, scale, options.oversampling)),
+        rootSide_(octreeRootSide(domain, field, scale, options.oversampling)),
+        coarsest_(BalancedOctree<D>::coarsestLeafLevel(domain, field, scale, options.oversampling, rootSide_)),
         maxLeaves_(treeOptionsOf(options).maxLeaves) {}
 
   int coarsestLeafLevel() const { return coarsest_; }
+  /// The side of every block's tree's root (octreeRootSide, computed once).
+  double rootSide() const { return rootSide_; }
 
   /// @brief The global tree's leaves inside the block.
   /// @param maxLeaves refuse (LimitError) a block of more leaves
@@ -55,6 +58,7 @@ class BlockBuilder {
     o.maxLeaves = maxLeaves;
     o.blockLevel = block.level;
     o.blockCode = block.code;
+    o.rootSide = rootSide_;
     return std::make_unique<BalancedOctree<D>>(domain_, field_, scale_, o);
   }
   std::unique_ptr<BalancedOctree<D>> build(const BlockNode& block) const { return build(block, maxLeaves_); }
@@ -95,6 +99,7 @@ class BlockBuilder {
   const SpacingField<D>& field_;
   double scale_;
   const PointGenerationOptions& options_;
+  double rootSide_;
   int coarsest_;
   std::uint64_t maxLeaves_;
 };
@@ -319,7 +324,8 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
 
   // 2. The same tiles as in memory; blocks merged up to the tile level so that each holds whole
   // tiles (a partition in Morton order still).
-  const TilePlan plan = planTiles(domain, field, scale, count.leaves, count.minLeafLevel, options.oversampling);
+  const TilePlan plan = planTiles(domain, field, scale, builder.rootSide(), count.leaves, count.minLeafLevel,
+                                  options.oversampling);
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
   std::vector<BlockNode> blocks;
@@ -330,7 +336,7 @@ PointGenerationStats generateWellSpacedPointsStreamed(const CsgDomain<D>& domain
       blocks.push_back(merged);
   }
   stats.blocks = blocks.size();
-  const TileFilter<D> filter(domain, field, scale, options.oversampling, options.seed, fixed, plan.level,
+  const TileFilter<D> filter(domain, field, scale, options.oversampling, builder.rootSide(), options.seed, fixed, plan.level,
                              options.strikeSelection, options.gapFilling);
   BlockStream<D> stream(builder, filter, plan.level, blocks, options.threads, sink, stats);
   stream.run(options.progress);

@@ -11,10 +11,12 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "flat_hash_map.h"
 #include "wellspaced/generator/huge_pages.h"
 #include "format_count.h"
+#include "stratified_cells.h"
 #include "wellspaced/errors.h"
 
 namespace wellspaced {
@@ -135,6 +137,100 @@ int firstUnforcedLevel(const std::array<double, kMaxTreeLevel + 1>& threshold, i
   return m;
 }
 
+/// @brief The spacing on which to align the tree's leaves: the g* whose leaves fill kLeafFill of
+/// their split threshold T(g) = L g / sqrt(D) (sides kLeafFill T(g*) 2^k). Leaves come in powers
+/// of two: aligned on one spacing, the leaves where g is 5/4 of it fill 0.72 and take 2x the
+/// candidates (a leaf where g is constant gets L^D cells; a graded one, as few as its bound of g
+/// allows, see stratifiedCells). The candidates of each alignment are predicted from samples of
+/// g: at the centres of a regular grid of cells over the domain's box, those inside the domain;
+/// at each, the leaf is the cube of the largest side s of the ladder with s <= T(lo), lo the
+/// field's lower bound over the cube of side s around the sample (as the tree splits), its cells
+/// per volume cells(s, lo) / s^D. The alignments tried: gMin (g's lower bound over the domain)
+/// and the least samples of the kTriedBins heaviest bins of the samples' log2(g / gMin) modulo 1,
+/// weighted by their seeds per volume (1 / g^D); the one of fewest predicted cells (ties: the
+/// first tried) is taken if it predicts a third fewer cells than gMin (kLeastPredictedGain), else
+/// gMin; gMin also when fewer than kFewestSamples samples lie inside the domain.
+/// Deterministic (sequential, fixed points).
+template <int D>
+double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, double gMin,
+                      const AABB<D>& box, int oversampling) {
+  constexpr int kSamplesPerAxis = D == 3 ? 16 : 64;
+  constexpr int kOctaveBins = 64;
+  constexpr int kTriedBins = 4;
+  constexpr int kFewestSamples = 32;
+  // The prediction ignores the leaves that cross the boundary and where the tree's cubes lie:
+  // examples/thin-slab (a slab 0.05 thick, g 0.005-0.01 from its feature size) was predicted
+  // 23% fewer cells aligned on 0.008 and took 18% more candidates. Gains above a third held
+  // (predicted / measured on the examples and bench/run's graded scene: 43-47% / 31-41%).
+  constexpr double kLeastPredictedGain = 1.0 / 3;
+  struct Sample {
+    Vec<D> x;
+    double g;
+  };
+  std::vector<Sample> samples;
+  std::array<double, kOctaveBins> weight{}, least;
+  least.fill(std::numeric_limits<double>::infinity());
+  std::array<int, D> at{};
+  while (true) {
+    Vec<D> x;
+    for (int k = 0; k < D; ++k) x[k] = box.lo[k] + (box.hi[k] - box.lo[k]) * ((at[k] + 0.5) / kSamplesPerAxis);
+    if (domain.contains(x)) {
+      const double g = scale * field.value(x);
+      if (g >= gMin && std::isfinite(g)) {
+        samples.push_back({x, g});
+        const double octaves = std::log2(g / gMin);
+        const int bin = std::min(kOctaveBins - 1, int((octaves - std::floor(octaves)) * kOctaveBins));
+        weight[std::size_t(bin)] += std::pow(gMin / g, double(D));
+        least[std::size_t(bin)] = std::min(least[std::size_t(bin)], g);
+      }
+    }
+    int k = 0;
+    for (; k < D && ++at[k] == kSamplesPerAxis; ++k) at[k] = 0;
+    if (k == D) break;
+  }
+  if (int(samples.size()) < kFewestSamples) return gMin;
+  std::vector<double> tried{gMin};
+  std::array<int, kOctaveBins> bins;
+  for (int b = 0; b < kOctaveBins; ++b) bins[std::size_t(b)] = b;
+  std::stable_sort(bins.begin(), bins.end(), [&](int a, int b) { return weight[std::size_t(a)] > weight[std::size_t(b)]; });
+  for (int i = 0; i < kTriedBins && weight[std::size_t(bins[std::size_t(i)])] > 0; ++i)
+    tried.push_back(least[std::size_t(bins[std::size_t(i)])]);
+
+  const double threshold = oversampling / std::sqrt(double(D));  // T(g) = threshold * g
+  double best = gMin, fewest = std::numeric_limits<double>::infinity(), cellsAtGMin = 0;
+  for (const double anchor : tried) {
+    const double ladder = BalancedOctree<D>::kLeafFill * threshold * anchor;
+    double cells = 0;
+    for (const Sample& p : samples) {
+      // The largest side of the ladder within T(g(x)), halved while its cube's bound needs it.
+      double side = std::ldexp(ladder, int(std::floor(std::log2(threshold * p.g / ladder))));
+      Interval b;
+      for (int halvings = 0; halvings < 8; ++halvings, side /= 2) {
+        AABB<D> cube;
+        for (int k = 0; k < D; ++k) {
+          cube.lo[k] = p.x[k] - side / 2;
+          cube.hi[k] = p.x[k] + side / 2;
+        }
+        const Interval bounds = field.bounds(cube);
+        b = Interval{scale * bounds.lo, scale * bounds.hi};
+        if (side <= threshold * b.lo) break;
+      }
+      int count = 1;
+      if (b.lo == b.hi)
+        for (int k = 0; k < D; ++k) count *= oversampling;
+      else
+        for (const int n : stratifiedCells<D>(side, b.lo, oversampling, 0)) count *= n;
+      cells += count / std::pow(side, double(D));
+    }
+    if (anchor == tried.front()) cellsAtGMin = cells;
+    if (cells < fewest) {
+      fewest = cells;
+      best = anchor;
+    }
+  }
+  return fewest < (1 - kLeastPredictedGain) * cellsAtGMin ? best : gMin;
+}
+
 }  // namespace
 
 template <int D>
@@ -142,8 +238,11 @@ double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   const AABB<D> domainBox = domain.bounds();
   const double extent = domainBox.maxExtent();
   if (domainBox.empty() || !(extent > 0)) return extent;
-  const double gMin = scale * field.bounds(domainBox).lo;
-  const double leaf = BalancedOctree<D>::kLeafFill * oversampling * gMin / std::sqrt(double(D));
+  const Interval g = field.bounds(domainBox);
+  const double gMin = scale * g.lo;
+  if (!(gMin > 0) || !std::isfinite(gMin)) return extent;
+  const double gFill = g.lo == g.hi ? gMin : alignedSpacing(domain, field, scale, gMin, domainBox, oversampling);
+  const double leaf = BalancedOctree<D>::kLeafFill * oversampling * gFill / std::sqrt(double(D));
   if (!(leaf > 0) || !std::isfinite(leaf) || leaf >= extent) return extent;
   // leaf * 2^k for the least k that reaches the extent (exact: a power of two times leaf).
   int k = int(std::ceil(std::log2(extent / leaf)));
@@ -154,10 +253,9 @@ double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, 
 
 template <int D>
 int BalancedOctree<D>::coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
-                                         int oversampling) {
+                                         int oversampling, double rootSide) {
   const AABB<D> domainBox = domain.bounds();
   if (domainBox.empty()) return 0;
-  const double rootSide = octreeRootSide(domain, field, scale, oversampling);
   AABB<D> rootBox;
   for (int i = 0; i < D; ++i) {
     rootBox.lo[i] = domainBox.lo[i];

@@ -23,6 +23,7 @@
 #include "candidate_lattice.h"
 #include "format_count.h"
 #include "seed_index.h"
+#include "stratified_cells.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/huge_pages.h"
@@ -206,14 +207,16 @@ struct FilterScratch {
 template <int D>
 class TileFilter {
  public:
-  /// @param tileLevel the tree level of the tiles (see chooseTileLevel)
+  /// @param rootSide the tree's root side (octreeRootSide)
+  /// @param tileLevel the tree level of the tiles (see planTiles)
   /// @param strikeSelection whether tiles select by strike-out (filterLattice, filterGraded) or
   ///        by the seed grid (filterBySeedGrid)
   /// @param gapFilling whether tiles where g varies fill gaps (fillGaps)
   TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
-             std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool strikeSelection, bool gapFilling)
+             double rootSide, std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool strikeSelection,
+             bool gapFilling)
       : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
-        rootSide_(octreeRootSide(domain, field, scale, oversampling)), seedHash_(mix64(seed)), fixed_(fixed),
+        rootSide_(rootSide), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
     fixedByTile_.resize(fixed.points.size());
@@ -553,7 +556,7 @@ class TileFilter {
         if (over.bounds.lo == over.bounds.hi)
           leafG = scale_ * over.bounds.lo;
         else
-          cellsPerAxis = stratification(side, scale_ * over.bounds.lo, int(leafHash % D));
+          cellsPerAxis = stratifiedCells<D>(side, scale_ * over.bounds.lo, oversampling_, int(leafHash % D));
         leafField = over.field;
       }
       std::array<double, D> cell, unit;
@@ -626,33 +629,6 @@ class TileFilter {
     return cells;
   }
 
-  /// @brief The stratified cells per axis of a graded leaf: the fewest (at most L per axis)
-  /// whose cells' diameter does not exceed gLo, a lower bound of g over the leaf, so that every
-  /// point of the leaf has its cell's candidate within g. The octree guarantees L per axis
-  /// suffice (sqrt(D) side / L <= gLo); where g's bound lies above that (g varies, and leaves
-  /// come in powers of two), fewer cells keep the guarantee with fewer candidates: the axes are
-  /// refined one at a time, the coarsest first, starting from axis firstAxis (the leaf's hash:
-  /// no axis is favoured).
-  /// @param side the leaf's side; @param gLo a lower bound of g over the leaf (same units)
-  std::array<int, D> stratification(double side, double gLo, int firstAxis) const {
-    std::array<int, D> n;
-    n.fill(1);
-    const auto diameter = [&] {
-      double sum = 0;
-      for (int k = 0; k < D; ++k) sum += 1.0 / (double(n[k]) * n[k]);
-      return side * std::sqrt(sum) * (1 + 1e-12);  // slack for the candidates' rounding
-    };
-    while (diameter() > gLo) {
-      int axis = -1;
-      for (int i = 0; i < D; ++i) {
-        const int k = (firstAxis + i) % D;
-        if (n[k] < oversampling_ && (axis < 0 || n[k] < n[axis])) axis = k;
-      }
-      if (axis < 0) break;  // L per axis: what the octree guarantees
-      ++n[axis];
-    }
-    return n;
-  }
 
   /// The candidates in priority order: a counting sort on the priorities, ties in generation
   /// order (a random order fixed by the seed; a tile rarely has more than 2^16 candidates).
@@ -754,14 +730,18 @@ class TileFilter {
   static constexpr int kPriorityBits = 16;
   /// @brief Where g varies over a tile its candidates go mostly by decreasing g: the priority key
   /// is u + kSpacingOrder log2(gTop / g), u uniform in [0, 1), so a candidate precedes all those
-  /// whose g is 2^(1/8) times smaller or less. Any fixed order gives a maximal independent set,
+  /// whose g is 2^(1/32) times smaller or less. Any fixed order gives a maximal independent set,
   /// so Lemma 5 holds as for the random one; this one leaves fewer gaps where g grows (the
   /// large seeds first, the small ones fill in between). Measured on bench/run's graded scene,
   /// seeds 1, 2, 3: radius-edge p99 1.108, 1.109, 1.108 -> 1.066, 1.066, 1.065 and max 1.382,
   /// 1.473, 1.433 -> 1.349, 1.368, 1.320, with 4% more seeds at the same filter time (the
   /// weight 1: p99 1.091, 2: 1.083, 4: 1.072 and max 1.409, 16: 1.062 and 1.360). Tiles of one g
-  /// keep the plain random order.
-  static constexpr double kSpacingOrder = 8;
+  /// keep the plain random order. With the leaves aligned on the spacing of most seeds
+  /// (octreeRootSide; 12.8 candidates per seed instead of 20.7), seeds 1-7, weights 8 / 16 / 32 /
+  /// 64: p99 1.052 / 1.048 / 1.046 / 1.046, max 1.30-1.41 (3 of 7 above 1.35) / 1.32-1.43 (2) /
+  /// 1.28-1.38 (2, mean 1.329) / 1.30-1.38 (1, mean 1.338), 242.7k / 243.8k / 244.2k / 244.4k
+  /// seeds.
+  static constexpr double kSpacingOrder = 32;
   /// How far beyond the conflict distance fillGaps puts a point (relative): enough for the
   /// rounding of y, far below the gaps' widths.
   static constexpr double kGapPush = 1e-6;
@@ -812,14 +792,14 @@ struct TilePlan {
 /// than 32768, 1.13x than 512; the halo exchange stays cheap), and
 /// enough tiles that every colour keeps the workers busy (never depending on the thread count).
 /// Both generation modes call it with the same counts, so they cut the same tiles.
+/// @param rootSide the tree's root side (octreeRootSide)
 /// @param leaves the tree's leaf count (> 0)
 /// @param minLeafLevel the level of the tree's largest leaf
 /// @param oversampling L, as the tree's
 template <int D>
-TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, std::uint64_t leaves,
-                   int minLeafLevel, int oversampling) {
+TilePlan planTiles(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, double rootSide,
+                   std::uint64_t leaves, int minLeafLevel, int oversampling) {
   const AABB<D> bounds = domain.bounds();
-  const double rootSide = octreeRootSide(domain, field, scale, oversampling);
   const double cells = cellsPerLeaf<D>(oversampling);
   AABB<D> rootBox;
   for (int k = 0; k < D; ++k) {

@@ -1,0 +1,41 @@
+/// @file stratified_cells.h
+/// @brief Internal: how a graded leaf is cut into the cells that each get one candidate (the
+///        filter's drawing, and the octree's choice of root side, which predicts it).
+#pragma once
+
+#include <array>
+#include <cmath>
+
+namespace wellspaced {
+
+/// @brief The stratified cells per axis of a graded leaf: the fewest (at most L per axis) whose
+/// cells' diameter does not exceed gLo, a lower bound of g over the leaf, so that every point of
+/// the leaf has its cell's candidate within g. The octree guarantees L per axis suffice
+/// (sqrt(D) side / L <= gLo); where g's bound lies above that (g varies, and leaves come in
+/// powers of two), fewer cells keep the guarantee with fewer candidates: the axes are refined one
+/// at a time, the coarsest first, starting from axis firstAxis (the leaf's hash: no axis is
+/// favoured; the count does not depend on it).
+/// @param side the leaf's side; @param gLo a lower bound of g over the leaf (same units)
+/// @param oversampling L
+template <int D>
+std::array<int, D> stratifiedCells(double side, double gLo, int oversampling, int firstAxis) {
+  std::array<int, D> n;
+  n.fill(1);
+  const auto diameter = [&] {
+    double sum = 0;
+    for (int k = 0; k < D; ++k) sum += 1.0 / (double(n[k]) * n[k]);
+    return side * std::sqrt(sum) * (1 + 1e-12);  // slack for the candidates' rounding
+  };
+  while (diameter() > gLo) {
+    int axis = -1;
+    for (int i = 0; i < D; ++i) {
+      const int k = (firstAxis + i) % D;
+      if (n[k] < oversampling && (axis < 0 || n[k] < n[axis])) axis = k;
+    }
+    if (axis < 0) break;  // L per axis: what the octree guarantees
+    ++n[axis];
+  }
+  return n;
+}
+
+}  // namespace wellspaced
