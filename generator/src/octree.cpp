@@ -163,6 +163,7 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   // 23% fewer cells aligned on 0.008 and took 18% more candidates. Gains above a third held
   // (predicted / measured on the examples and bench/run's graded scene: 43-47% / 31-41%).
   constexpr double kLeastPredictedGain = 1.0 / 3;
+  constexpr int kMostHalvings = 8;  // a sample's leaf below 2^-8 of its g's leaf: taken as that
   struct Sample {
     Vec<D> x;
     double g;
@@ -205,7 +206,7 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
       // The largest side of the ladder within T(g(x)), halved while its cube's bound needs it.
       double side = std::ldexp(ladder, int(std::floor(std::log2(threshold * p.g / ladder))));
       Interval b;
-      for (int halvings = 0; halvings < 8; ++halvings, side /= 2) {
+      for (int halvings = 0;; side /= 2) {
         AABB<D> cube;
         for (int k = 0; k < D; ++k) {
           cube.lo[k] = p.x[k] - side / 2;
@@ -213,7 +214,7 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
         }
         const Interval bounds = field.bounds(cube);
         b = Interval{scale * bounds.lo, scale * bounds.hi};
-        if (side <= threshold * b.lo) break;
+        if (side <= threshold * b.lo || ++halvings == kMostHalvings) break;
       }
       int count = 1;
       if (b.lo == b.hi)
