@@ -594,24 +594,27 @@ TEST(Octree, ConstantSpacingIsOneUniformBlock) {
                          ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2, round.rootSide()).leaves));
 }
 
-TEST(Octree, RootSideFitsTheSpacingOfMostSeeds) {
-  // g = 0.0125 in a slab x < w of the unit cube (a box feature of grading 100 rises to the
-  // constant 0.02 within 1e-4), 0.02 elsewhere. Seeds per unit volume go as 1 / g^3: the slab
-  // holds the most seeds when w = 0.5, the rest when w = 0.05 (0.05 / 0.0125^3 < 0.95 / 0.02^3).
-  // The leaves of that spacing fill kLeafFill of their threshold: the root is a power of two of
-  // them. (Aligned on the smallest g, the bounds' 0.0125, the leaves where g = 0.02 would fill
-  // 0.56 and take 4x the candidates.)
-  CsgDomain<3> cube(boxNode(unitBox<3>()));
-  const auto leafOf = [](double g) { return BalancedOctree<3>::kLeafFill * 2 * g / std::sqrt(3.0); };
+/// g = 0.0125 in a slab x < w of the unit cube (square: a box feature of grading 100 rises to the
+/// constant 0.02 within 1e-4), 0.02 elsewhere. Seeds per unit volume go as 1 / g^D: the slab holds
+/// the most seeds when w = 0.5, the rest when w = 0.05 (0.05 / 0.0125^D < 0.95 / 0.02^D). The
+/// leaves of that spacing fill kLeafFill of their threshold: the root is a power of two of them.
+/// (Aligned on the smallest g, the bounds' 0.0125, the leaves where g = 0.02 would fill 0.56 and
+/// take 4x the candidates in 3D.)
+template <int D>
+void checkRootSideFitsTheSpacingOfMostSeeds() {
+  CsgDomain<D> cube(boxNode(unitBox<D>()));
+  const auto leafOf = [](double g) { return BalancedOctree<D>::kLeafFill * 2 * g / std::sqrt(double(D)); };
   const auto isPowerOfTwo = [](double ratio) {
     int exponent = 0;
     return std::frexp(ratio, &exponent) == 0.5;
   };
   for (const double w : {0.5, 0.05}) {
-    std::vector<FieldPtr<3>> terms;
-    terms.push_back(makeConstantField<3>(0.02));
-    terms.push_back(makeBoxFeature<3>(AABB<3>{Vec<3>{{-1, -1, -1}}, Vec<3>{{w, 2, 2}}}, 0.0125, 100));
-    const auto field = makeMinField<3>(std::move(terms));
+    AABB<D> slab{Vec<D>::filled(-1), Vec<D>::filled(2)};
+    slab.hi[0] = w;
+    std::vector<FieldPtr<D>> terms;
+    terms.push_back(makeConstantField<D>(0.02));
+    terms.push_back(makeBoxFeature<D>(slab, 0.0125, 100));
+    const auto field = makeMinField<D>(std::move(terms));
     const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
     const double dominant = w == 0.5 ? 0.0125 : 0.02, other = w == 0.5 ? 0.02 : 0.0125;
     EXPECT_TRUE(isPowerOfTwo(rootSide / leafOf(dominant))) << "w " << w << ": root " << rootSide;
@@ -620,6 +623,10 @@ TEST(Octree, RootSideFitsTheSpacingOfMostSeeds) {
     EXPECT_LT(rootSide, 2.0);
   }
 }
+
+TEST(Octree, RootSideFitsTheSpacingOfMostSeeds3D) { checkRootSideFitsTheSpacingOfMostSeeds<3>(); }
+
+TEST(Octree, RootSideFitsTheSpacingOfMostSeeds2D) { checkRootSideFitsTheSpacingOfMostSeeds<2>(); }
 
 TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
