@@ -31,19 +31,22 @@ struct OctreeOptions {
 };
 
 /// @brief The side of the root cube (at domain.bounds().lo) of the tree of g = scale * field: the
-/// domain's largest extent E, enlarged by a factor in [1, 2) so that the leaves where most seeds
-/// will be fill kLeafFill of their split threshold: side = kLeafFill * L * g* / sqrt(D) times a
-/// power of two, g* the spacing that carries the most seeds modulo factors of two (g sampled
-/// over the domain, see dominantSpacing in octree.cpp; g's lower bound over the box when g is
-/// constant there). The leaves' fill depends on where the spacing falls between powers of two:
-/// anywhere in (1/2, 1], i.e. from 9.9 to 79 candidates per seed at L = 2 in 3D (measured 9.9 at
-/// fill 1, 14.5 at 0.87, 17.5 at 0.81, 20.9 at 0.75), and the quality with it: radius-edge p99 /
-/// max 1.103 / 1.388 at 9.9 candidates per seed, 1.072 / 1.276 at 16.5. A fill of 0.9 gives
-/// about 13.6 per seed. Aligned on the smallest g instead, bench/run's graded scene (most seeds at
-/// g = 0.01 and 0.02, the smallest 0.002) filled 0.72 there: 20.7 candidates per seed and 818k
-/// leaves against 12.8 and 488k.
+/// domain's largest extent E, enlarged by a factor in [1, 2) so that the leaves where most
+/// candidates would be fill kLeafFill of their split threshold: side = kLeafFill * L * g* /
+/// sqrt(D) times a power of two. g* is g's lower bound over the domain's box (where g is constant
+/// over it, or no alignment predicts a third fewer candidates), else the class of g, among the
+/// four that carry the most seeds modulo factors of two, whose alignment the field's bounds at
+/// samples over the domain predict to need the fewest candidates (alignedSpacing in octree.cpp).
+/// The leaves' fill depends on where the spacing falls between powers of two: anywhere in
+/// (1/2, 1], i.e. from 9.9 to 79 candidates per seed at L = 2 in 3D (measured 9.9 at fill 1, 14.5
+/// at 0.87, 17.5 at 0.81, 20.9 at 0.75), and the quality with it: radius-edge p99 / max 1.103 /
+/// 1.388 at 9.9 candidates per seed, 1.072 / 1.276 at 16.5. A fill of 0.9 gives about 13.6 per
+/// seed. Aligned on the smallest g, bench/run's graded scene (most seeds at g = 0.01 and 0.02,
+/// the smallest 0.002) filled 0.72 there: 20.7 candidates per seed and 818k leaves, against 12.8
+/// and 488k aligned on 0.01.
 /// E itself where g_min is not positive and finite or a leaf of that side would cover the domain.
-/// Computes g at about 14k points (3D; 9k in 2D) unless g is constant: callers compute it once.
+/// Unless g is constant, evaluates g at 16^3 (2D: 64^2) points and its bounds over about 5 times
+/// as many cubes: callers compute it once per generation.
 template <int D>
 double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling);
 
