@@ -171,24 +171,20 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   std::vector<Sample> samples;
   std::array<double, kOctaveBins> weight{}, least;
   least.fill(std::numeric_limits<double>::infinity());
-  std::array<int, D> at{};
-  while (true) {
+  std::array<int, D> grid;
+  grid.fill(kSamplesPerAxis);
+  forEachCell<D>(grid, [&](int, const std::array<int, D>& at) {
     Vec<D> x;
     for (int k = 0; k < D; ++k) x[k] = box.lo[k] + (box.hi[k] - box.lo[k]) * ((at[k] + 0.5) / kSamplesPerAxis);
-    if (domain.contains(x)) {
-      const double g = scale * field.value(x);
-      if (g >= gMin && std::isfinite(g)) {
-        samples.push_back({x, g});
-        const double octaves = std::log2(g / gMin);
-        const int bin = std::min(kOctaveBins - 1, int((octaves - std::floor(octaves)) * kOctaveBins));
-        weight[std::size_t(bin)] += std::pow(gMin / g, double(D));
-        least[std::size_t(bin)] = std::min(least[std::size_t(bin)], g);
-      }
-    }
-    int k = 0;
-    for (; k < D && ++at[k] == kSamplesPerAxis; ++k) at[k] = 0;
-    if (k == D) break;
-  }
+    if (!domain.contains(x)) return;
+    const double g = scale * field.value(x);
+    if (!(g >= gMin) || !std::isfinite(g)) return;
+    samples.push_back({x, g});
+    const double octaves = std::log2(g / gMin);
+    const int bin = std::min(kOctaveBins - 1, int((octaves - std::floor(octaves)) * kOctaveBins));
+    weight[std::size_t(bin)] += std::pow(gMin / g, double(D));
+    least[std::size_t(bin)] = std::min(least[std::size_t(bin)], g);
+  });
   if (int(samples.size()) < kFewestSamples) return gMin;
   std::vector<double> tried{gMin};
   std::array<int, kOctaveBins> bins;
@@ -198,6 +194,16 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
     tried.push_back(least[std::size_t(bins[std::size_t(i)])]);
 
   const double threshold = oversampling / std::sqrt(double(D));  // T(g) = threshold * g
+  // g's bounds over the cube of this side centred at x.
+  const auto boundsAround = [&](const Vec<D>& x, double side) {
+    AABB<D> cube;
+    for (int k = 0; k < D; ++k) {
+      cube.lo[k] = x[k] - side / 2;
+      cube.hi[k] = x[k] + side / 2;
+    }
+    const Interval b = field.bounds(cube);
+    return Interval{scale * b.lo, scale * b.hi};
+  };
   double best = gMin, fewest = std::numeric_limits<double>::infinity(), cellsAtGMin = 0;
   for (const double anchor : tried) {
     const double ladder = BalancedOctree<D>::kLeafFill * threshold * anchor;
@@ -205,22 +211,16 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
     for (const Sample& p : samples) {
       // The largest side of the ladder within T(g(x)), halved while its cube's bound needs it.
       double side = std::ldexp(ladder, int(std::floor(std::log2(threshold * p.g / ladder))));
-      Interval b;
-      for (int halvings = 0;; side /= 2) {
-        AABB<D> cube;
-        for (int k = 0; k < D; ++k) {
-          cube.lo[k] = p.x[k] - side / 2;
-          cube.hi[k] = p.x[k] + side / 2;
-        }
-        const Interval bounds = field.bounds(cube);
-        b = Interval{scale * bounds.lo, scale * bounds.hi};
-        if (side <= threshold * b.lo || ++halvings == kMostHalvings) break;
+      Interval b = boundsAround(p.x, side);
+      for (int halvings = 1; halvings < kMostHalvings && side > threshold * b.lo; ++halvings) {
+        side /= 2;
+        b = boundsAround(p.x, side);
       }
-      int count = 1;
-      if (b.lo == b.hi)
-        for (int k = 0; k < D; ++k) count *= oversampling;
-      else
+      int count = cellsPerLeaf<D>(oversampling);
+      if (b.lo < b.hi) {
+        count = 1;
         for (const int n : stratifiedCells<D>(side, b.lo, oversampling, 0)) count *= n;
+      }
       cells += count / std::pow(side, double(D));
     }
     if (anchor == tried.front()) cellsAtGMin = cells;

@@ -1,12 +1,35 @@
 /// @file stratified_cells.h
-/// @brief Internal: how a graded leaf is cut into the cells that each get one candidate (the
-///        filter's drawing, and the octree's choice of root side, which predicts it).
+/// @brief Internal: how a leaf is cut into the cells that each get one candidate (the filter's
+///        drawing, and the octree's choice of root side, which predicts it).
 #pragma once
 
 #include <array>
 #include <cmath>
 
 namespace wellspaced {
+
+/// L^D: the stratified cells (candidates) of an octree leaf where g is known constant.
+template <int D>
+int cellsPerLeaf(int oversampling) {
+  int cells = 1;
+  for (int k = 0; k < D; ++k) cells *= oversampling;
+  return cells;
+}
+
+/// @brief visit(j, digits) for the cells j of a box cut cellsPerAxis[0] x ... per axis, in
+/// order, axis 0's digit fastest (counted up, not divided out: drawing calls it for every leaf).
+/// Returns the number of cells.
+template <int D, class Visit>
+int forEachCell(const std::array<int, D>& cellsPerAxis, const Visit& visit) {
+  int cells = 1;
+  for (const int n : cellsPerAxis) cells *= n;
+  std::array<int, D> digit{};
+  for (int j = 0; j < cells; ++j) {
+    visit(j, digit);
+    for (int k = 0; k < D && ++digit[k] == cellsPerAxis[k]; ++k) digit[k] = 0;
+  }
+  return cells;
+}
 
 /// @brief The stratified cells per axis of a graded leaf: the fewest (at most L per axis) whose
 /// cells' diameter does not exceed gLo, a lower bound of g over the leaf, so that every point of

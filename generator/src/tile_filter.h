@@ -119,14 +119,6 @@ struct TileWork {
   double secondsGaps = 0;
 };
 
-/// L^D: the stratified cells (candidates) of an octree leaf.
-template <int D>
-int cellsPerLeaf(int oversampling) {
-  int cells = 1;
-  for (int k = 0; k < D; ++k) cells *= oversampling;
-  return cells;
-}
-
 /// The fixed seeds as the generation hands them on (they lead its seeds).
 template <int D>
 std::vector<SpacedPoint<D>> spacedPointsOf(const FixedSeeds<D>& fixed) {
@@ -317,7 +309,7 @@ class TileFilter {
     scratch.latticeOffsets.resize(std::size_t(cellsPerLeaf_));
     std::array<int, D> full;
     full.fill(oversampling_);
-    forEachCell(full, [&](int j, const std::array<int, D>& digit) {
+    forEachCell<D>(full, [&](int j, const std::array<int, D>& digit) {
       std::size_t offset = 0;
       for (int k = 0; k < D; ++k) offset += std::size_t(digit[k]) * scratch.cells.stride(k);
       scratch.latticeOffsets[std::size_t(j)] = std::uint32_t(offset);
@@ -566,7 +558,7 @@ class TileFilter {
       }
       // A cell's lower corner, plus half a hash step (candidates at the centres of the
       // 2^kBitsPerAxis steps per axis).
-      const int cells = forEachCell(cellsPerAxis, [&](int j, const std::array<int, D>& digit) {
+      const int cells = forEachCell<D>(cellsPerAxis, [&](int j, const std::array<int, D>& digit) {
         for (int k = 0; k < D; ++k) scratch.corners[j][k] = box.lo[k] + cell[k] * (digit[k] + 0.5 * kAxisUnit);
       });
       drawnCells += std::uint64_t(cells);
@@ -612,21 +604,6 @@ class TileFilter {
     scratch.priority.resize(n);
     if (lattice) scratch.cellOf.resize(n);
     return drawnCells;
-  }
-
-  /// @brief visit(j, digits) for the cells j of a leaf stratified cellsPerAxis[0] x ... per
-  /// axis, in order, axis 0's digit fastest (counted up, not divided out: drawing calls it for
-  /// every leaf). Returns the number of cells.
-  template <class Visit>
-  static int forEachCell(const std::array<int, D>& cellsPerAxis, const Visit& visit) {
-    int cells = 1;
-    for (const int n : cellsPerAxis) cells *= n;
-    std::array<int, D> digit{};
-    for (int j = 0; j < cells; ++j) {
-      visit(j, digit);
-      for (int k = 0; k < D && ++digit[k] == cellsPerAxis[k]; ++k) digit[k] = 0;
-    }
-    return cells;
   }
 
 
