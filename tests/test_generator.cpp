@@ -628,6 +628,38 @@ TEST(Octree, RootSideFitsTheSpacingOfMostSeeds3D) { checkRootSideFitsTheSpacingO
 
 TEST(Octree, RootSideFitsTheSpacingOfMostSeeds2D) { checkRootSideFitsTheSpacingOfMostSeeds<2>(); }
 
+/// bench/run's graded scene with g halved, on the unit cube: min(0.01, 0.005 + the boundary's
+/// grading 0.3 (a box feature per face: the outside's half-space), a point of 0.001). Most seeds
+/// have g = 0.01; the graded shell (g in (0.005, 0.01), 0.017 to 0.033 from the faces) holds a
+/// tenth of the volume but, sampled at the centres of a regular 16^3 grid, the planes 1/32 from
+/// the faces: a third of the samples, and the alignment on the point's 0.001 was predicted best
+/// (21.6 candidates per seed against 11.6 on the scene). The leaves where g = 0.01 must fill at
+/// least 0.85 of their threshold (0.72 on the point's alignment). (The quadtree's 64^2 centres
+/// put an eighth of the samples in the shell, and chose well already.)
+template <int D>
+void checkRootSideSeesTheVolumeOfAGradedShell() {
+  CsgDomain<D> cube(boxNode(unitBox<D>()));
+  std::vector<FieldPtr<D>> terms;
+  terms.push_back(makeConstantField<D>(0.01));
+  for (int k = 0; k < D; ++k)
+    for (const bool upper : {false, true}) {
+      AABB<D> outside{Vec<D>::filled(-1), Vec<D>::filled(2)};
+      (upper ? outside.lo : outside.hi)[k] = upper ? 1.0 : 0.0;
+      terms.push_back(makeBoxFeature<D>(outside, 0.005, 0.3));
+    }
+  terms.push_back(makePointFeature<D>(Vec<D>::filled(0.3), 0.001, 0.3));
+  const auto field = makeMinField<D>(std::move(terms));
+  const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
+  const double threshold = 2 * 0.01 / std::sqrt(double(D));  // T(0.01) at L = 2
+  double leaf = rootSide;
+  while (leaf > threshold) leaf /= 2;
+  EXPECT_GE(leaf / threshold, 0.85) << "root " << rootSide;
+}
+
+TEST(Octree, RootSideSeesTheVolumeOfAGradedShell3D) { checkRootSideSeesTheVolumeOfAGradedShell<3>(); }
+
+TEST(Octree, RootSideSeesTheVolumeOfAGradedShell2D) { checkRootSideSeesTheVolumeOfAGradedShell<2>(); }
+
 TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));
   const auto field = makeConstantField<3>(0.1);

@@ -15,6 +15,7 @@
 
 #include "flat_hash_map.h"
 #include "wellspaced/generator/huge_pages.h"
+#include "wellspaced/generator/random.h"
 #include "format_count.h"
 #include "stratified_cells.h"
 #include "wellspaced/errors.h"
@@ -145,10 +146,15 @@ int firstUnforcedLevel(const std::array<double, kMaxTreeLevel + 1>& threshold, i
 /// g: at the centres of a regular grid of cells over the domain's box, those inside the domain;
 /// at each, the leaf is the cube of the largest side s of the ladder with s <= T(lo), lo the
 /// field's lower bound over the cube of side s around the sample (as the tree splits), its cells
-/// per volume cells(s, lo) / s^D. The alignments tried: gMin (g's lower bound over the domain)
-/// and the least samples of the kTriedBins heaviest bins of the samples' log2(g / gMin) modulo 1,
+/// per volume cells(s, lo) / s^D. The samples lie one in each cell of a regular grid over the
+/// domain's box, at a random point of it (a fixed hash; those inside the domain): cell centres
+/// alias with axis-aligned zones of g (a boundary term's graded shell 0.017 thick at 1/32 from
+/// the faces took a third of the samples and a tenth of the volume, and the prediction preferred
+/// gMin's alignment, which drew 21.6 candidates per seed against 11.6). The alignments tried: gMin
+/// (g's lower bound over the domain) and the least samples of the kTriedBins heaviest bins of the
+/// samples' log2(g / gMin) modulo 1,
 /// weighted by their seeds per volume (1 / g^D); the one of fewest predicted cells (ties: the
-/// first tried) is taken if it predicts a third fewer cells than gMin (kLeastPredictedGain), else
+/// first tried) is taken if it predicts a tenth fewer cells than gMin (kLeastPredictedGain), else
 /// gMin; gMin also when fewer than kFewestSamples samples lie inside the domain.
 /// Deterministic (sequential, fixed points).
 template <int D>
@@ -158,11 +164,11 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   constexpr int kOctaveBins = 64;
   constexpr int kTriedBins = 4;
   constexpr int kFewestSamples = 32;
-  // The prediction ignores the leaves that cross the boundary and where the tree's cubes lie:
-  // examples/thin-slab (a slab 0.05 thick, g 0.005-0.01 from its feature size) was predicted
-  // 23% fewer cells aligned on 0.008 and took 18% more candidates. Gains above a third held
-  // (predicted / measured on the examples and bench/run's graded scene: 43-47% / 31-41%).
-  constexpr double kLeastPredictedGain = 1.0 / 3;
+  // The prediction ignores the leaves that cross the boundary and where the tree's cubes lie;
+  // measured against it (fewer cells than gMin's alignment, predicted / candidates per seed):
+  // graded-bracket 24% / 19%, block-with-hole 48% / 45%, two-galaxies 41% / 34%, thin-slab
+  // 6.5% / 5.7%, bench/run's graded scene 43% / 40%, the same with g halved 45% / 46%.
+  constexpr double kLeastPredictedGain = 0.1;
   constexpr int kMostHalvings = 8;  // a sample's leaf below 2^-8 of its g's leaf: taken as that
   struct Sample {
     Vec<D> x;
@@ -173,9 +179,12 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   least.fill(std::numeric_limits<double>::infinity());
   std::array<int, D> grid;
   grid.fill(kSamplesPerAxis);
-  forEachCell<D>(grid, [&](int, const std::array<int, D>& at) {
+  forEachCell<D>(grid, [&](int j, const std::array<int, D>& at) {
     Vec<D> x;
-    for (int k = 0; k < D; ++k) x[k] = box.lo[k] + (box.hi[k] - box.lo[k]) * ((at[k] + 0.5) / kSamplesPerAxis);
+    for (int k = 0; k < D; ++k) {
+      const double u = unitInterval(mix64(std::uint64_t(j) * D + std::uint64_t(k)));
+      x[k] = box.lo[k] + (box.hi[k] - box.lo[k]) * ((at[k] + u) / kSamplesPerAxis);
+    }
     if (!domain.contains(x)) return;
     const double g = scale * field.value(x);
     if (!(g >= gMin) || !std::isfinite(g)) return;
@@ -191,7 +200,7 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   for (int b = 0; b < kOctaveBins; ++b) bins[std::size_t(b)] = b;
   std::stable_sort(bins.begin(), bins.end(), [&](int a, int b) { return weight[std::size_t(a)] > weight[std::size_t(b)]; });
   for (int i = 0; i < kTriedBins && weight[std::size_t(bins[std::size_t(i)])] > 0; ++i)
-    tried.push_back(least[std::size_t(bins[std::size_t(i)])]);
+    if (const double g = least[std::size_t(bins[std::size_t(i)])]; g != gMin) tried.push_back(g);
 
   const double threshold = oversampling / std::sqrt(double(D));  // T(g) = threshold * g
   // g's bounds over the cube of this side centred at x.

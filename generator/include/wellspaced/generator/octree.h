@@ -34,7 +34,7 @@ struct OctreeOptions {
 /// domain's largest extent E, enlarged by a factor in [1, 2) so that the leaves where most
 /// candidates would be fill kLeafFill of their split threshold: side = kLeafFill * L * g* /
 /// sqrt(D) times a power of two. g* is g's lower bound over the domain's box (where g is constant
-/// over it, or no alignment predicts a third fewer candidates), else the class of g, among the
+/// over it, or no alignment predicts a tenth fewer candidates), else the class of g, among the
 /// four that carry the most seeds modulo factors of two, whose alignment the field's bounds at
 /// samples over the domain predict to need the fewest candidates (alignedSpacing in octree.cpp).
 /// The leaves' fill depends on where the spacing falls between powers of two: anywhere in
