@@ -633,7 +633,7 @@ TEST(Octree, RootSideFitsTheSpacingOfMostSeeds2D) { checkRootSideFitsTheSpacingO
 /// have g = 0.01; the graded shell (g in (0.005, 0.01), 0.017 to 0.033 from the faces) holds a
 /// tenth of the volume but, sampled at the centres of a regular 16^3 grid, the planes 1/32 from
 /// the faces: a third of the samples, and the alignment on the point's 0.001 was predicted best
-/// (21.6 candidates per seed against 11.6 on the scene). The leaves where g = 0.01 must fill at
+/// (21.6 candidates per seed against 13.4 on the scene). The leaves where g = 0.01 must fill at
 /// least 0.85 of their threshold (0.72 on the point's alignment). (The quadtree's 64^2 centres
 /// put an eighth of the samples in the shell, and chose well already.)
 template <int D>
@@ -659,6 +659,29 @@ void checkRootSideSeesTheVolumeOfAGradedShell() {
 TEST(Octree, RootSideSeesTheVolumeOfAGradedShell3D) { checkRootSideSeesTheVolumeOfAGradedShell<3>(); }
 
 TEST(Octree, RootSideSeesTheVolumeOfAGradedShell2D) { checkRootSideSeesTheVolumeOfAGradedShell<2>(); }
+
+/// g = 0.01 in the half x < 0.5 of the unit cube (square), 0.0108 in the other. Aligned on
+/// 0.0108, the leaves of both halves fill more (0.972 and 0.9 of their threshold, against 0.9 and
+/// 0.833): 21% (2D: 14%) fewer candidates, but the half of g = 0.01 above the fill of the
+/// design, where the set gets worse. The root fits 0.01.
+template <int D>
+void checkRootSideKeepsTheDesignedFillWhereGIsConstant() {
+  CsgDomain<D> cube(boxNode(unitBox<D>()));
+  AABB<D> half{Vec<D>::filled(-1), Vec<D>::filled(2)};
+  half.hi[0] = 0.5;
+  std::vector<FieldPtr<D>> terms;
+  terms.push_back(makeConstantField<D>(0.0108));
+  terms.push_back(makeBoxFeature<D>(half, 0.01, 100));
+  const auto field = makeMinField<D>(std::move(terms));
+  const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
+  int exponent = 0;
+  EXPECT_EQ(std::frexp(rootSide / (BalancedOctree<D>::kLeafFill * 2 * 0.01 / std::sqrt(double(D))), &exponent), 0.5)
+      << "root " << rootSide;
+}
+
+TEST(Octree, RootSideKeepsTheDesignedFillWhereGIsConstant3D) { checkRootSideKeepsTheDesignedFillWhereGIsConstant<3>(); }
+
+TEST(Octree, RootSideKeepsTheDesignedFillWhereGIsConstant2D) { checkRootSideKeepsTheDesignedFillWhereGIsConstant<2>(); }
 
 TEST(Octree, RefusesBlocksBelowTheCoarsestLeafLevel) {
   CsgDomain<3> cube(boxNode(unitBox<3>()));

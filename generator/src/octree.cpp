@@ -166,10 +166,17 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   constexpr int kFewestSamples = 32;
   // The prediction ignores the leaves that cross the boundary and where the tree's cubes lie;
   // measured against it (fewer cells than gMin's alignment, predicted / candidates per seed):
-  // graded-bracket 24% / 19%, block-with-hole 48% / 45%, two-galaxies 41% / 34%, thin-slab
-  // 6.5% / 5.7%, bench/run's graded scene 43% / 40%, the same with g halved 45% / 46%.
+  // graded-bracket 30% / 19%, block-with-hole 36% / 34%, two-galaxies 41% / 34%, bench/run's
+  // graded scene 38% / 38%, the same with g halved 38% / 38%; thin-slab predicts no gain.
   constexpr double kLeastPredictedGain = 0.1;
   constexpr int kMostHalvings = 8;  // a sample's leaf below 2^-8 of its g's leaf: taken as that
+  // Where g is constant the leaves fill kLeafFill of T(g) by design, and more fill means fewer
+  // candidates and a worse set (radius-edge p99/max at constant spacing: 1.086/1.322 at 0.9,
+  // 1.103/1.388 at 1): a constant leaf filling more than kLeafFill (a hair over, for rounding) is
+  // counted as its half, so that an alignment gains only by filling the constant zones less.
+  // (examples/block-with-hole aligned on 0.00443 filled its boundary zone of g = 0.004 to 0.997:
+  // 11.5 candidates per seed, radius-edge p99/max 1.094/1.480; on 0.004, 14.0 and 1.081/1.393.)
+  constexpr double kOverfill = BalancedOctree<D>::kLeafFill * (1 + 1e-9);
   struct Sample {
     Vec<D> x;
     double g;
@@ -229,6 +236,8 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
       if (b.lo < b.hi) {
         count = 1;
         for (const int n : stratifiedCells<D>(side, b.lo, oversampling, 0)) count *= n;
+      } else if (side > kOverfill * threshold * b.lo) {
+        side /= 2;  // counted as the leaf of the designed fill: see kOverfill
       }
       cells += count / std::pow(side, double(D));
     }

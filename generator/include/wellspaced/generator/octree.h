@@ -36,7 +36,8 @@ struct OctreeOptions {
 /// sqrt(D) times a power of two. g* is g's lower bound over the domain's box (where g is constant
 /// over it, or no alignment predicts a tenth fewer candidates), else the class of g, among the
 /// four that carry the most seeds modulo factors of two, whose alignment the field's bounds at
-/// samples over the domain predict to need the fewest candidates (alignedSpacing in octree.cpp).
+/// samples over the domain predict to need the fewest candidates, a leaf where g is constant
+/// counted at kLeafFill at most (alignedSpacing in octree.cpp).
 /// The leaves' fill depends on where the spacing falls between powers of two: anywhere in
 /// (1/2, 1], i.e. from 9.9 to 79 candidates per seed at L = 2 in 3D (measured 9.9 at fill 1, 14.5
 /// at 0.87, 17.5 at 0.81, 20.9 at 0.75), and the quality with it: radius-edge p99 / max 1.103 /
