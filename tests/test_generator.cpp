@@ -594,6 +594,14 @@ TEST(Octree, ConstantSpacingIsOneUniformBlock) {
                          ReferenceOctree<3>(ball, [](const AABB<3>&) { return 0.05; }, 2, round.rootSide()).leaves));
 }
 
+/// Whether the root side is a power of two times the side of the leaves that fill kLeafFill of
+/// their threshold where g is constant (L = 2): the tree is aligned on g.
+template <int D>
+bool rootFits(double rootSide, double g) {
+  int exponent = 0;
+  return std::frexp(rootSide / (BalancedOctree<D>::kLeafFill * 2 * g / std::sqrt(double(D))), &exponent) == 0.5;
+}
+
 /// g = 0.0125 in a slab x < w of the unit cube (square: a box feature of grading 100 rises to the
 /// constant 0.02 within 1e-4), 0.02 elsewhere. Seeds per unit volume go as 1 / g^D: the slab holds
 /// the most seeds when w = 0.5, the rest when w = 0.05 (0.05 / 0.0125^D < 0.95 / 0.02^D). The
@@ -603,11 +611,6 @@ TEST(Octree, ConstantSpacingIsOneUniformBlock) {
 template <int D>
 void checkRootSideFitsTheSpacingOfMostSeeds() {
   CsgDomain<D> cube(boxNode(unitBox<D>()));
-  const auto leafOf = [](double g) { return BalancedOctree<D>::kLeafFill * 2 * g / std::sqrt(double(D)); };
-  const auto isPowerOfTwo = [](double ratio) {
-    int exponent = 0;
-    return std::frexp(ratio, &exponent) == 0.5;
-  };
   for (const double w : {0.5, 0.05}) {
     AABB<D> slab{Vec<D>::filled(-1), Vec<D>::filled(2)};
     slab.hi[0] = w;
@@ -617,8 +620,8 @@ void checkRootSideFitsTheSpacingOfMostSeeds() {
     const auto field = makeMinField<D>(std::move(terms));
     const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
     const double dominant = w == 0.5 ? 0.0125 : 0.02, other = w == 0.5 ? 0.02 : 0.0125;
-    EXPECT_TRUE(isPowerOfTwo(rootSide / leafOf(dominant))) << "w " << w << ": root " << rootSide;
-    EXPECT_FALSE(isPowerOfTwo(rootSide / leafOf(other))) << "w " << w << ": root " << rootSide;
+    EXPECT_TRUE(rootFits<D>(rootSide, dominant)) << "w " << w << ": root " << rootSide;
+    EXPECT_FALSE(rootFits<D>(rootSide, other)) << "w " << w << ": root " << rootSide;
     EXPECT_GE(rootSide, 1.0);
     EXPECT_LT(rootSide, 2.0);
   }
@@ -674,9 +677,7 @@ void checkRootSideKeepsTheDesignedFillWhereGIsConstant() {
   terms.push_back(makeBoxFeature<D>(half, 0.01, 100));
   const auto field = makeMinField<D>(std::move(terms));
   const double rootSide = octreeRootSide(cube, *field, 1.0, 2);
-  int exponent = 0;
-  EXPECT_EQ(std::frexp(rootSide / (BalancedOctree<D>::kLeafFill * 2 * 0.01 / std::sqrt(double(D))), &exponent), 0.5)
-      << "root " << rootSide;
+  EXPECT_TRUE(rootFits<D>(rootSide, 0.01)) << "root " << rootSide;
 }
 
 TEST(Octree, RootSideKeepsTheDesignedFillWhereGIsConstant3D) { checkRootSideKeepsTheDesignedFillWhereGIsConstant<3>(); }

@@ -138,22 +138,27 @@ int firstUnforcedLevel(const std::array<double, kMaxTreeLevel + 1>& threshold, i
   return m;
 }
 
+/// The side kLeafFill * T(g) of the leaves where g is constant on the ladder of spacing g, with
+/// T(g) = L g / sqrt(D) the largest side whose lower bound g keeps a leaf from splitting.
+template <int D>
+double leafSideOf(double g, int oversampling) {
+  return BalancedOctree<D>::kLeafFill * oversampling * g / std::sqrt(double(D));
+}
+
 /// @brief The spacing on which to align the tree's leaves: the g* whose leaves fill kLeafFill of
 /// their split threshold T(g) = L g / sqrt(D) (sides kLeafFill T(g*) 2^k). Leaves come in powers
 /// of two: aligned on one spacing, the leaves where g is 5/4 of it fill 0.72 and take 2x the
 /// candidates (a leaf where g is constant gets L^D cells; a graded one, as few as its bound of g
 /// allows, see stratifiedCells). The candidates of each alignment are predicted from samples of
-/// g: at the centres of a regular grid of cells over the domain's box, those inside the domain;
-/// at each, the leaf is the cube of the largest side s of the ladder with s <= T(lo), lo the
-/// field's lower bound over the cube of side s around the sample (as the tree splits), its cells
-/// per volume cells(s, lo) / s^D. The samples lie one in each cell of a regular grid over the
-/// domain's box, at a random point of it (a fixed hash; those inside the domain): cell centres
-/// alias with axis-aligned zones of g (a boundary term's graded shell 0.017 thick at 1/32 from
-/// the faces took a third of the samples and a tenth of the volume, and the prediction preferred
-/// gMin's alignment, which drew 21.6 candidates per seed against 11.6). The alignments tried: gMin
-/// (g's lower bound over the domain) and the least samples of the kTriedBins heaviest bins of the
-/// samples' log2(g / gMin) modulo 1,
-/// weighted by their seeds per volume (1 / g^D); the one of fewest predicted cells (ties: the
+/// g, one in each cell of a regular grid over the domain's box at a random point of it (a fixed
+/// hash; those inside the domain): at each, the leaf is the cube of the largest side s of the
+/// ladder with s <= T(lo), lo the field's lower bound over the cube of side s around the sample
+/// (as the tree splits), its cells per volume cells(s, lo) / s^D. Cell centres would alias with
+/// axis-aligned zones of g (a boundary term's graded shell 0.017 thick at 1/32 from the faces
+/// took a third of the samples and a tenth of the volume, and the prediction preferred gMin's
+/// alignment, which drew 21.6 candidates per seed against 13.4). The alignments tried: gMin (g's
+/// lower bound over the domain) and the least samples of the kTriedBins heaviest bins of the
+/// samples' log2(g / gMin) modulo 1, weighted by their seeds per volume (1 / g^D); the one of fewest predicted cells (ties: the
 /// first tried) is taken if it predicts a tenth fewer cells than gMin (kLeastPredictedGain), else
 /// gMin; gMin also when fewer than kFewestSamples samples lie inside the domain.
 /// Deterministic (sequential, fixed points).
@@ -222,7 +227,7 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   };
   double best = gMin, fewest = std::numeric_limits<double>::infinity(), cellsAtGMin = 0;
   for (const double anchor : tried) {
-    const double ladder = BalancedOctree<D>::kLeafFill * threshold * anchor;
+    const double ladder = leafSideOf<D>(anchor, oversampling);
     double cells = 0;
     for (const Sample& p : samples) {
       // The largest side of the ladder within T(g(x)), halved while its cube's bound needs it.
@@ -233,12 +238,10 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
         b = boundsAround(p.x, side);
       }
       int count = cellsPerLeaf<D>(oversampling);
-      if (b.lo < b.hi) {
-        count = 1;
-        for (const int n : stratifiedCells<D>(side, b.lo, oversampling, 0)) count *= n;
-      } else if (side > kOverfill * threshold * b.lo) {
+      if (b.lo < b.hi)
+        count = cellCount<D>(stratifiedCells<D>(side, b.lo, oversampling, 0));
+      else if (side > kOverfill * threshold * b.lo)
         side /= 2;  // counted as the leaf of the designed fill: see kOverfill
-      }
       cells += count / std::pow(side, double(D));
     }
     if (anchor == tried.front()) cellsAtGMin = cells;
@@ -261,7 +264,7 @@ double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   const double gMin = scale * g.lo;
   if (!(gMin > 0) || !std::isfinite(gMin)) return extent;
   const double gFill = g.lo == g.hi ? gMin : alignedSpacing(domain, field, scale, gMin, domainBox, oversampling);
-  const double leaf = BalancedOctree<D>::kLeafFill * oversampling * gFill / std::sqrt(double(D));
+  const double leaf = leafSideOf<D>(gFill, oversampling);
   if (!(leaf > 0) || !std::isfinite(leaf) || leaf >= extent) return extent;
   // leaf * 2^k for the least k that reaches the extent (exact: a power of two times leaf).
   int k = int(std::ceil(std::log2(extent / leaf)));

@@ -16,13 +16,20 @@ int cellsPerLeaf(int oversampling) {
   return cells;
 }
 
+/// The cells of a box cut cellsPerAxis[0] x ... per axis.
+template <int D>
+int cellCount(const std::array<int, D>& cellsPerAxis) {
+  int cells = 1;
+  for (const int n : cellsPerAxis) cells *= n;
+  return cells;
+}
+
 /// @brief visit(j, digits) for the cells j of a box cut cellsPerAxis[0] x ... per axis, in
 /// order, axis 0's digit fastest (counted up, not divided out: drawing calls it for every leaf).
 /// Returns the number of cells.
 template <int D, class Visit>
 int forEachCell(const std::array<int, D>& cellsPerAxis, const Visit& visit) {
-  int cells = 1;
-  for (const int n : cellsPerAxis) cells *= n;
+  const int cells = cellCount<D>(cellsPerAxis);
   std::array<int, D> digit{};
   for (int j = 0; j < cells; ++j) {
     visit(j, digit);

@@ -606,7 +606,6 @@ class TileFilter {
     return drawnCells;
   }
 
-
   /// The candidates in priority order: a counting sort on the priorities, ties in generation
   /// order (a random order fixed by the seed; a tile rarely has more than 2^16 candidates).
   /// place(p, i) puts candidate i (of scratch.drawn) at place p.

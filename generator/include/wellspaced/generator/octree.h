@@ -143,7 +143,8 @@ class BalancedOctree {
   /// @param rootSide the tree's root side (octreeRootSide)
   static int coarsestLeafLevel(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                                int oversampling, double rootSide);
-  /// The share of its split threshold a leaf where g is smallest fills (see octreeRootSide).
+  /// The share of its split threshold a leaf fills where g is the spacing the root is aligned on
+  /// (see octreeRootSide).
   static constexpr double kLeafFill = 0.9;
 
  private:
