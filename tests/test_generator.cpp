@@ -11,6 +11,7 @@
 #include "checks.h"
 #include "csg_builders.h"
 #include "wellspaced/generator/generate_points.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/octree.h"
 #include "wellspaced/generator/sample_sharp_features.h"
 #include "../generator/src/candidate_buckets.h"
@@ -1145,6 +1146,24 @@ TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds2D) { checkBucketStrike
 
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds3D) { checkLatticeStrikes<3>(41); }
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds2D) { checkLatticeStrikes<2>(42); }
+
+// Empty, below a huge page, and over several with an odd element size: every element is
+// writable and keeps its value (each thread of the boundary pass writes its own range).
+TEST(HugePages, LargeArrayHoldsEveryElement) {
+  struct Odd {
+    double x[3];
+    std::uint32_t tag;
+  };
+  for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{1000}, std::size_t{300001}}) {
+    LargeArray<Odd> a(n);
+    ASSERT_EQ(a.size(), n);
+    for (std::size_t i = 0; i < n; ++i) a[i] = {{double(i), -double(i), 0.5}, std::uint32_t(i * 7)};
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < n; ++i) wrong += a[i].x[0] != double(i) || a[i].x[1] != -double(i) || a[i].tag != i * 7;
+    EXPECT_EQ(wrong, 0u);
+    EXPECT_EQ(std::size_t(a.end() - a.begin()), n);
+  }
+}
 
 }  // namespace
 }  // namespace wellspaced

@@ -8,6 +8,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -67,22 +68,24 @@ inline void adviseLargeBuffer(const void* data, std::size_t bytes) {
   if (bytes >= kHugePageBytes) adviseHugePages(data, bytes);
 }
 
-/// @brief n elements of a trivially copyable T, advised onto huge pages, left uninitialized: the
-/// threads that first write them fault their pages in (a vector's resize zeroes them all first,
-/// on one thread: measured on the 10^6 cube's surface candidates, 7.5-30 ms of the boundary
-/// pass). From the allocator, like a vector's memory, so that what was freed before is reused.
+/// @brief n elements of a trivially copyable T on huge pages (mapHugePages), left uninitialized:
+/// the threads that first write them fault their pages in (a vector's resize zeroes them all
+/// first, on one thread: measured on the 10^6 cube's surface candidates, 7.5-30 ms of the
+/// boundary pass). Mapped, not from the allocator: an array of less than two huge pages from the
+/// allocator rarely holds a whole aligned one to advise, so it faulted 4 KiB pages (the 10^5
+/// cube's 2 MB of surface candidates: 5 ms of moving them in). Measured, the boundary pass, 8 /
+/// 5 / 2 interleaved runs, min and median, before -> after: 10^5 cube 19.9 / 28.2 -> 15.7 / 19.7
+/// ms, 10^6 58 / 74 -> 58 / 73 ms, 10^7 307 / 356 -> 267 / 289 ms.
 template <class T>
 class LargeArray {
   static_assert(std::is_trivially_copyable_v<T>, "LargeArray leaves its elements uninitialized");
 
  public:
   /// @throw std::bad_alloc if the system refuses the memory
-  explicit LargeArray(std::size_t n) : data_(static_cast<T*>(::operator new(n * sizeof(T)))), size_(n) {
-    adviseLargeBuffer(data_, n * sizeof(T));
-  }
+  explicit LargeArray(std::size_t n) : data_(static_cast<T*>(mapHugePages(bytesFor(n)))), size_(n) {}
   LargeArray(const LargeArray&) = delete;
   LargeArray& operator=(const LargeArray&) = delete;
-  ~LargeArray() { ::operator delete(data_); }
+  ~LargeArray() { unmapHugePages(data_, bytesFor(size_)); }
 
   T* data() { return data_; }
   std::size_t size() const { return size_; }
@@ -92,6 +95,8 @@ class LargeArray {
   const T* end() const { return data_ + size_; }
 
  private:
+  static std::size_t bytesFor(std::size_t n) { return std::max<std::size_t>(n * sizeof(T), 1); }  // a page even for none
+
   T* data_;
   std::size_t size_;
 };
