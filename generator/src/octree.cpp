@@ -158,9 +158,10 @@ double leafSideOf(double g, int oversampling) {
 /// took a third of the samples and a tenth of the volume, and the prediction preferred gMin's
 /// alignment, which drew 21.6 candidates per seed against 13.4). The alignments tried: gMin (g's
 /// lower bound over the domain) and the least samples of the kTriedBins heaviest bins of the
-/// samples' log2(g / gMin) modulo 1, weighted by their seeds per volume (1 / g^D); the one of fewest predicted cells (ties: the
-/// first tried) is taken if it predicts a tenth fewer cells than gMin (kLeastPredictedGain), else
-/// gMin; gMin also when fewer than kFewestSamples samples lie inside the domain.
+/// samples' log2(g / gMin) modulo 1, weighted by their seeds per volume (1 / g^D); the one of
+/// fewest predicted cells (ties: the first tried) is taken if it predicts a tenth fewer cells than
+/// gMin (kLeastPredictedGain), else gMin; gMin also when fewer than kFewestSamples samples lie
+/// inside the domain.
 /// Deterministic (sequential, fixed points).
 template <int D>
 double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, double gMin,
@@ -175,13 +176,6 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
   // graded scene 38% / 38%, the same with g halved 38% / 38%; thin-slab predicts no gain.
   constexpr double kLeastPredictedGain = 0.1;
   constexpr int kMostHalvings = 8;  // a sample's leaf below 2^-8 of its g's leaf: taken as that
-  // Where g is constant the leaves fill kLeafFill of T(g) by design, and more fill means fewer
-  // candidates and a worse set (radius-edge p99/max at constant spacing: 1.086/1.322 at 0.9,
-  // 1.103/1.388 at 1): a constant leaf filling more than kLeafFill (a hair over, for rounding) is
-  // counted as its half, so that an alignment gains only by filling the constant zones less.
-  // (examples/block-with-hole aligned on 0.00443 filled its boundary zone of g = 0.004 to 0.997:
-  // 11.5 candidates per seed, radius-edge p99/max 1.094/1.480; on 0.004, 14.0 and 1.081/1.393.)
-  constexpr double kOverfill = BalancedOctree<D>::kLeafFill * (1 + 1e-9);
   struct Sample {
     Vec<D> x;
     double g;
@@ -238,10 +232,17 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
         b = boundsAround(p.x, side);
       }
       int count = cellsPerLeaf<D>(oversampling);
+      // Where g is constant the leaves fill kLeafFill of T(g) by design (leafSideOf), and more
+      // fill means fewer candidates and a worse set (radius-edge p99/max at constant spacing:
+      // 1.086/1.322 at 0.9, 1.103/1.388 at 1): a constant leaf larger than that side (a hair
+      // over, for rounding) is counted as its half, so that an alignment gains only by filling
+      // the constant zones less. (examples/block-with-hole aligned on 0.00443 filled its boundary
+      // zone of g = 0.004 to 0.997: 11.5 candidates per seed, radius-edge p99/max 1.094/1.480;
+      // on 0.004, 14.0 and 1.081/1.393.)
       if (b.lo < b.hi)
         count = cellCount<D>(stratifiedCells<D>(side, b.lo, oversampling, 0));
-      else if (side > kOverfill * threshold * b.lo)
-        side /= 2;  // counted as the leaf of the designed fill: see kOverfill
+      else if (side > leafSideOf<D>(b.lo, oversampling) * (1 + 1e-9))
+        side /= 2;
       cells += count / std::pow(side, double(D));
     }
     if (anchor == tried.front()) cellsAtGMin = cells;

@@ -8,20 +8,20 @@
 
 namespace wellspaced {
 
-/// L^D: the stratified cells (candidates) of an octree leaf where g is known constant.
-template <int D>
-int cellsPerLeaf(int oversampling) {
-  int cells = 1;
-  for (int k = 0; k < D; ++k) cells *= oversampling;
-  return cells;
-}
-
 /// The cells of a box cut cellsPerAxis[0] x ... per axis.
 template <int D>
 int cellCount(const std::array<int, D>& cellsPerAxis) {
   int cells = 1;
   for (const int n : cellsPerAxis) cells *= n;
   return cells;
+}
+
+/// L^D: the stratified cells (candidates) of an octree leaf where g is known constant.
+template <int D>
+int cellsPerLeaf(int oversampling) {
+  std::array<int, D> full;
+  full.fill(oversampling);
+  return cellCount<D>(full);
 }
 
 /// @brief visit(j, digits) for the cells j of a box cut cellsPerAxis[0] x ... per axis, in
