@@ -75,8 +75,9 @@ class CandidateBuckets {
     for (auto& axis : coordinates_) axis.resize(n);
     spacing_.resize(n);
     slotOf_.resize(n);
-    strikes_.assign(n, 0);
-    striker_.resize(n);
+    // Three slots of padding: strikeAvx2's last group of a row reads and writes 4 lanes.
+    strikes_.assign(n + 3, 0);
+    striker_.resize(n + 3);
     next_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t slot = next_[bucketOf_[i]]++;
@@ -143,7 +144,10 @@ class CandidateBuckets {
       std::size_t row = c.firstBucket;
       for (int a = 1; a < D; ++a) row += std::size_t(at[a]) * c.stride[a];
       const std::uint32_t first = start_[row + lo[0]], last = start_[row + hi[0] + 1];
-      strikeScalar(seed, id, avx2 ? strikeAvx2(seed, id, first, last) : first, last);
+      if (avx2)
+        strikeAvx2(seed, id, first, last);
+      else
+        strikeScalar(seed, id, first, last);
       int a = 1;
       for (; a < D && at[a] == hi[a]; ++a) at[a] = lo[a];
       if (a >= D) return;
@@ -166,11 +170,13 @@ class CandidateBuckets {
 
   /// @brief The same test, 4 slots at a time in AVX2 doubles: the same operations in the same
   /// order as conflictDistance2 and conflictRadius2 (and no fused multiply-add), hence the same
-  /// answers to the bit. Returns the first slot it left (fewer than 4 before last). The arrays
-  /// are read through locals: stores through a byte pointer could alias the members, which
-  /// every iteration would then reload.
-  [[gnu::target("avx2")]] std::uint32_t strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id,
-                                                   std::uint32_t first, std::uint32_t last) {
+  /// answers to the bit. The last group of the row masks its lanes from last on (rows are
+  /// short: the scalar loop for them took a quarter of the strikes' time): their coordinates are
+  /// not loaded, their strikes and strikers are written back unchanged. The arrays are read
+  /// through locals: stores through a byte pointer could alias the members, which every
+  /// iteration would then reload.
+  [[gnu::target("avx2")]] void strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first,
+                                          std::uint32_t last) {
     __m256d x[D];
     const double* coordinates[D];
     for (int a = 0; a < D; ++a) {
@@ -182,15 +188,17 @@ class CandidateBuckets {
     std::uint32_t* striker = striker_.data();
     const __m128i ids = _mm_set1_epi32(int(id));
     const __m256d g = _mm256_set1_pd(seed.g);
-    std::uint32_t s = first;
-    for (; s + 4 <= last; s += 4) {
+    for (std::uint32_t s = first; s < last; s += 4) {
+      const std::uint32_t lanes = std::min(last - s, 4u);
+      const __m256i valid = _mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes), _mm256_setr_epi64x(0, 1, 2, 3));
       __m256d d2 = _mm256_setzero_pd();
       for (int a = 0; a < D; ++a) {
-        const __m256d d = _mm256_sub_pd(x[a], _mm256_loadu_pd(coordinates[a] + s));
+        const __m256d d = _mm256_sub_pd(x[a], _mm256_maskload_pd(coordinates[a] + s, valid));
         d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
       }
-      const __m256d other = _mm256_loadu_pd(spacing + s);  // seed.g < g ? seed.g : g, squared
+      const __m256d other = _mm256_maskload_pd(spacing + s, valid);  // seed.g < g ? seed.g : g, squared
       const __m256d m = _mm256_blendv_pd(other, g, _mm256_cmp_pd(g, other, _CMP_LT_OQ));
+      // A masked lane loads g = 0: m = 0, and d2 < 0 never holds.
       const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m, m), _CMP_LT_OQ));
       // The 4 lanes' counts as the bytes of a word (each 0, 1 or 2: bit 1 set means 2).
       std::uint32_t n;
@@ -203,7 +211,6 @@ class CandidateBuckets {
       auto* strikerLanes = reinterpret_cast<__m128i*>(striker + s);
       _mm_storeu_si128(strikerLanes, _mm_blendv_epi8(_mm_loadu_si128(strikerLanes), ids, firstLanes));
     }
-    return s;
   }
 
   /// Bit j of the index set: byte j is 1.
