@@ -6,6 +6,8 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -730,6 +732,40 @@ TEST(Voxelize, ConcurrentReadsAgree) {
     });
   for (auto& th : threads) th.join();
   for (int t = 0; t < 4; ++t) EXPECT_EQ(par[t], serial);
+}
+
+// Queries in a row from one block of voxels read a dense copy of it (a window); scattered ones
+// read the tree. Both must give the same samples, also across the grid's leaf nodes.
+TEST(Voxelize, ClusteredAndScatteredReadsAgree) {
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
+                                                sphere(v3(0.5, 0.5, 1), 0.3)}));
+  VoxelizeOptions o;
+  o.voxelSize = 0.02;
+  o.bandWidth = 0.1;
+  const auto grid = voxelizeDomain(dom, o);
+  std::vector<V3> pts;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  for (int i = 0; i < 30000; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
+  // Points on the faces between leaf nodes (every 8 voxels): their samples straddle two.
+  for (int i = 0; i < 3000; ++i) pts.push_back(v3(8 * 0.02 * std::floor(u(rng) / 0.16) + 0.0199, u(rng), u(rng)));
+  std::vector<double> scattered(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) scattered[i] = grid->distance(pts[i]);
+  // Clustered: by block of 16 voxels, each block's points in a row.
+  std::vector<size_t> order(pts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto blockOf = [&](const V3& x) {
+    std::array<long, 3> b;
+    for (int k = 0; k < 3; ++k) b[k] = long(std::floor(x[k] / (16 * 0.02)));
+    return b;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return blockOf(pts[a]) < blockOf(pts[b]); });
+  std::vector<double> clustered(pts.size());
+  for (const size_t i : order) clustered[i] = grid->distance(pts[i]);
+  EXPECT_EQ(clustered, scattered);
+  int inBand = 0;
+  for (const double d : scattered) inBand += d < grid->reach();
+  EXPECT_GT(inBand, 3000);
 }
 
 TEST(Voxelize, EstimateFormula) {

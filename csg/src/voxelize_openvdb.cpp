@@ -40,6 +40,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -185,22 +186,34 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     hi = std::min(hi, double(largest) * (1 + kRounding));
   }
 
-  /// Trilinear sample of the grid at world position x (negative inside); thread-safe.
+  /// @brief Trilinear sample of the grid at world position x (negative inside); thread-safe.
+  /// Where queries come in a row from one block of voxels (a filter tile's), the 8 voxels
+  /// around x come from a window, a dense copy of the block's values (ThreadCache::sampleAt):
+  /// no tree lookup and no straddling of the grid's leaf nodes, where a third of the samples
+  /// took 8 accessor lookups. Measured on bench/run's graded scene with sizes halved (8.5M
+  /// samples), 5 interleaved runs: the filter's drawing 0.956 -> 0.907 thread seconds. Either
+  /// way the same values (getValue's) and the same interpolation as BoxSampler::sample.
   double signedDistance(const Vec<3>& x) const {
     const openvdb::Vec3d ijk(x[0] * invVoxel_, x[1] * invVoxel_, x[2] * invVoxel_);
     // Far away (or NaN): such points are outside.
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
       return reach_;
-    const Accessor& acc = accessor();
     const openvdb::Coord base(openvdb::Coord::floor(ijk));
+    ThreadCache& cache = threadCache();
+    if (const float* v = cache.sampleAt(base)) {
+      constexpr int kY = kWindow + 1, kX = kY * kY;  // offsets of y + 1, x + 1
+      float data[2][2][2] = {{{v[0], v[1]}, {v[kY], v[kY + 1]}}, {{v[kX], v[kX + 1]}, {v[kX + kY], v[kX + kY + 1]}}};
+      return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+    }
+    const Accessor& acc = cache.accessor();
     // Mostly (7 in 8 per axis) the 8 voxels around x lie in one leaf node: read them from its
     // buffer, found once, instead of through 8 accessor lookups; the same values and the same
     // interpolation as BoxSampler::sample, which does the rest.
-    constexpr int kLast = int(FloatTree::LeafNodeType::DIM) - 1;
+    constexpr int kLast = int(LeafNode::DIM) - 1;
     if ((base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast) {
       if (const auto* leaf = acc.probeConstLeaf(base)) {
-        const float* v = leaf->buffer().data() + FloatTree::LeafNodeType::coordToOffset(base);
-        constexpr int kY = FloatTree::LeafNodeType::DIM, kX = kY * kY;  // offsets of y + 1, x + 1
+        const float* v = leaf->buffer().data() + LeafNode::coordToOffset(base);
+        constexpr int kY = int(LeafNode::DIM), kX = kY * kY;  // offsets of y + 1, x + 1
         float data[2][2][2] = {{{v[0], v[1]}, {v[kY], v[kY + 1]}}, {{v[kX], v[kX + 1]}, {v[kX + kY], v[kX + kY + 1]}}};
         return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
       }
@@ -210,23 +223,102 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
 
  private:
   using Accessor = openvdb::tree::ValueAccessor<const FloatTree, false>;
-  /// The calling thread's accessor of this grid: it caches the nodes of its last lookups, and
-  /// the generator's queries come tile by tile, mostly from nodes just visited (measured: a
-  /// fresh accessor per call made distance() 18% of a graded scene's time). Non-registered:
-  /// no locking; kept per thread for the grid of the thread's last query, by id, so that a grid
-  /// made at the address of a destroyed one never reads its nodes.
-  const Accessor& accessor() const {
-    struct Cache {
-      std::uint64_t id = 0;
-      std::optional<Accessor> accessor;
-    };
-    thread_local Cache cache;
-    if (cache.id != id_) {
-      cache.accessor.emplace(*tree_);
-      cache.id = id_;
+  using LeafNode = FloatTree::LeafNodeType;
+  /// A window's block side in voxels: a multiple of the leaf nodes' (its copy reads whole ones).
+  static constexpr int kWindow = 2 * int(LeafNode::DIM);
+  static constexpr int kWindowShift = 1 + int(LeafNode::LOG2DIM);
+
+  /// The voxel values of the block of kWindow^3 voxels from origin, and one layer beyond on
+  /// each axis's upper side, x-major (as the leaf nodes' buffers).
+  struct Window {
+    openvdb::Coord block{std::numeric_limits<int>::min()};  ///< the block's coordinates (origin / kWindow)
+    std::vector<float> values;
+  };
+
+  /// A thread's accessor of this grid and its windows: the accessor caches the nodes of its last
+  /// lookups (the generator's queries come tile by tile, mostly from nodes just visited;
+  /// measured: a fresh accessor per call made distance() 18% of a graded scene's time).
+  /// Non-registered: no locking.
+  class ThreadCache {
+   public:
+    explicit ThreadCache(const FloatTree& tree) : accessor_(tree) {}
+    const Accessor& accessor() const { return accessor_; }
+
+    /// The window value at voxel c (its 2^3 neighbours above lie in the same window), or
+    /// nullptr where c's block has no window yet: a window is made for the kQueriesBeforeWindow-th
+    /// query in a row from its block. Scattered queries (the octree's: a few per block, then
+    /// elsewhere) would make windows read a few times each (measured: the octree 20% slower);
+    /// a filter tile's make thousands per block.
+    const float* sampleAt(const openvdb::Coord& c) {
+      const openvdb::Coord block(c[0] >> kWindowShift, c[1] >> kWindowShift, c[2] >> kWindowShift);
+      // The 8 windows of a 2^3 group of blocks: a filter tile's queries (a block or two across)
+      // never evict each other.
+      Window& w = windows_[(block[0] & 1) | (block[1] & 1) << 1 | (block[2] & 1) << 2];
+      if (w.block != block) {
+        if (block != lastMiss_) {
+          lastMiss_ = block;
+          missesInRow_ = 0;
+        }
+        if (++missesInRow_ < kQueriesBeforeWindow) return nullptr;
+        fill(w, block);
+      }
+      const int i = c[0] - block[0] * kWindow, j = c[1] - block[1] * kWindow, k = c[2] - block[2] * kWindow;
+      return w.values.data() + (i * (kWindow + 1) + j) * (kWindow + 1) + k;
     }
-    return *cache.accessor;
+
+   private:
+    /// Copy the block's values and the layer beyond: the leaf nodes' buffers where the tree
+    /// has leaf nodes, else the one value (a tile's or the background) of the node's extent.
+    void fill(Window& w, const openvdb::Coord& block) {
+      constexpr int kSide = kWindow + 1, kDim = int(LeafNode::DIM);
+      w.block = block;
+      w.values.resize(std::size_t(kSide) * kSide * kSide);
+      const openvdb::Coord origin(block[0] * kWindow, block[1] * kWindow, block[2] * kWindow);
+      // Along an axis, the leaf nodes before kNodes - 1 cover the block, the last gives the
+      // layer beyond (1 voxel).
+      constexpr int kNodes = kWindow / kDim + 1;
+      for (int a = 0; a < kNodes; ++a)
+        for (int b = 0; b < kNodes; ++b)
+          for (int c = 0; c < kNodes; ++c) {
+            const openvdb::Coord node = origin.offsetBy(a * kDim, b * kDim, c * kDim);
+            const int ni = a < kNodes - 1 ? kDim : 1, nj = b < kNodes - 1 ? kDim : 1, nk = c < kNodes - 1 ? kDim : 1;
+            float* out = w.values.data() + (a * kDim * kSide + b * kDim) * kSide + c * kDim;
+            if (const LeafNode* leaf = accessor_.probeConstLeaf(node)) {
+              const float* in = leaf->buffer().data();
+              for (int i = 0; i < ni; ++i)
+                for (int j = 0; j < nj; ++j)
+                  std::copy_n(in + (i * kDim + j) * kDim, nk, out + (i * kSide + j) * kSide);
+            } else {
+              const float value = accessor_.getValue(node);
+              for (int i = 0; i < ni; ++i)
+                for (int j = 0; j < nj; ++j) std::fill_n(out + (i * kSide + j) * kSide, nk, value);
+            }
+          }
+    }
+
+    Accessor accessor_;
+    std::array<Window, 8> windows_;
+    static constexpr int kQueriesBeforeWindow = 4;
+    openvdb::Coord lastMiss_{std::numeric_limits<int>::min()};  ///< the block of the last query without a window
+    int missesInRow_ = 0;  ///< queries in a row from lastMiss_
+  };
+
+  /// The calling thread's cache for this grid: kept per thread for the grid of the thread's
+  /// last query, by id, so that a grid made at the address of a destroyed one never reads its
+  /// nodes.
+  ThreadCache& threadCache() const {
+    struct Slot {
+      std::uint64_t id = 0;
+      std::optional<ThreadCache> cache;
+    };
+    thread_local Slot slot;
+    if (slot.id != id_) {
+      slot.cache.emplace(*tree_);
+      slot.id = id_;
+    }
+    return *slot.cache;
   }
+  const Accessor& accessor() const { return threadCache().accessor(); }
   static std::uint64_t nextId() {
     static std::atomic<std::uint64_t> last{0};
     return ++last;
