@@ -16,8 +16,13 @@ int main(int argc, char** argv) {
   // pipeline's phases free and allocate tens of megabytes each. Blocks up to 32 MiB (glibc's
   // largest threshold) come from the heap, which is trimmed only when 1 GiB at its top is free.
   // Measured on the 10^6 cube: 5800 -> 2500 page faults, 0.36 -> 0.30 s; peak RSS 67 -> 78 MiB.
+  // The heaps grow 64 MiB beyond each request: far fewer brk and mprotect calls, each costly on
+  // a virtual machine (graded scene with sizes halved, 3 runs taking turns: 1.44-1.49 ->
+  // 1.39-1.42 s, system time 0.11-0.16 -> 0.05-0.11 s; the cubes unchanged; peak RSS at the
+  // 10^7 cube 501 -> 534 MiB, untouched padding is not resident but fragments the heaps).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
   CLI::App app{"wellspaced: well-spaced point sets from a CSG domain and a spacing formula"};
   app.set_version_flag("--version", std::string("wellspaced ") + wellspaced::kVersion);
   app.require_subcommand(1);
