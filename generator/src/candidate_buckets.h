@@ -87,12 +87,28 @@ class CandidateBuckets {
     }
   }
 
-  /// Whether no seed has struck out candidate i (an index into reset's candidates).
-  bool live(std::uint32_t i) const { return strikes_[slotOf_[i]] == 0; }
+  /// The slot of candidate i (an index into reset's candidates): the slots are the candidates'
+  /// places in the buckets, and a selection that visits them by slot reads one array less.
+  std::uint32_t slotOf(std::uint32_t i) const { return slotOf_[i]; }
+  /// The candidate in this slot (a copy of reset's).
+  SpacedPoint<D> at(std::uint32_t slot) const {
+    SpacedPoint<D> c;
+    for (int a = 0; a < D; ++a) c.x[a] = coordinates_[a][slot];
+    c.g = spacing_[slot];
+    return c;
+  }
+  /// How many seeds struck out the candidate in this slot: 0, 1 or 2 (2 or more).
+  int strikesAt(std::uint32_t slot) const { return strikes_[slot]; }
+  /// The id (strikeOut's) of the first seed that struck out the candidate in this slot, if it
+  /// was struck.
+  std::uint32_t strikerAt(std::uint32_t slot) const { return striker_[slot]; }
+
+  /// Whether no seed has struck out candidate i.
+  bool live(std::uint32_t i) const { return strikesAt(slotOf(i)) == 0; }
   /// How many seeds struck out candidate i: 0, 1 or 2 (2 or more).
-  int strikes(std::uint32_t i) const { return strikes_[slotOf_[i]]; }
+  int strikes(std::uint32_t i) const { return strikesAt(slotOf(i)); }
   /// The id (strikeOut's) of the first seed that struck out candidate i, if strikes(i) > 0.
-  std::uint32_t striker(std::uint32_t i) const { return striker_[slotOf_[i]]; }
+  std::uint32_t striker(std::uint32_t i) const { return strikerAt(slotOf(i)); }
 
   /// @brief Strike out the candidates p that conflict with the seed:
   /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), the seed grid's test.

@@ -325,19 +325,21 @@ class TileFilter {
     return std::uint32_t(index);
   }
 
-  /// @brief The greedy selection of a tile, timed: its candidates in priority order, then
-  /// prepare() (a layout of the candidates), halo(seeds) (the fixed seeds and the neighbours'
-  /// that can conflict with a candidate), and each candidate i in order for which free(i) holds
-  /// is accepted, then accept(i). The three selections below differ only in those steps; all
-  /// make the same test (conflictDistance2 / conflictRadius2) in the same order, hence the same
-  /// seeds to the bit.
-  template <class SeedsOf, class Prepare, class Halo, class Free, class Accept>
+  /// @brief The greedy selection of a tile, timed: prepare() (a layout of the candidates), the
+  /// candidates in priority order as ids (idOf(i) for candidate i of scratch.drawn, in
+  /// scratch.order), halo(seeds) (the fixed seeds and the neighbours' that can conflict with a
+  /// candidate), and each candidate id in order for which free(id) holds is accepted
+  /// (candidateAt(id) appended to scratch.accepted), then accept(id). The three selections below
+  /// differ only in those steps; all make the same test (conflictDistance2 / conflictRadius2)
+  /// in the same order, hence the same seeds to the bit.
+  template <class SeedsOf, class Prepare, class IdOf, class CandidateAt, class Halo, class Free, class Accept>
   void selectGreedily(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                       FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0,
-                      const Prepare& prepare, const Halo& halo, const Free& free, const Accept& accept) const {
-    scratch.order.resize(scratch.drawn.size());
-    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = std::uint32_t(i); });
+                      const Prepare& prepare, const IdOf& idOf, const CandidateAt& candidateAt, const Halo& halo,
+                      const Free& free, const Accept& accept) const {
     prepare();
+    scratch.order.resize(scratch.drawn.size());
+    inPriorityOrder(scratch, [&](std::size_t place, std::size_t i) { scratch.order[place] = idOf(std::uint32_t(i)); });
     auto t1 = std::chrono::steady_clock::now();
     work.secondsCandidates = std::chrono::duration<double>(t1 - t0).count();
 
@@ -348,10 +350,10 @@ class TileFilter {
     work.secondsHalo = std::chrono::duration<double>(t2 - t1).count();
 
     scratch.accepted.clear();
-    for (const std::uint32_t i : scratch.order) {
-      if (!free(i)) continue;
-      scratch.accepted.push_back(scratch.drawn[i]);
-      accept(i);
+    for (const std::uint32_t id : scratch.order) {
+      if (!free(id)) continue;
+      scratch.accepted.push_back(candidateAt(id));
+      accept(id);
     }
     work.secondsSelect = secondsSince(t2);
   }
@@ -365,7 +367,8 @@ class TileFilter {
   void filterLattice(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                      FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     selectGreedily(
-        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
+        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {}, [](std::uint32_t i) { return i; },
+        [&](std::uint32_t i) { return scratch.drawn[i]; },
         [&](const std::vector<SpacedPoint<D>>& halo) {
           for (const SpacedPoint<D>& s : halo) scratch.cells.strikeOut(s, scratch.drawn.data());
         },
@@ -384,16 +387,18 @@ class TileFilter {
   void filterGraded(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     scratch.chosen.assign(scratch.drawn.size(), 0);
+    CandidateBuckets<D>& buckets = scratch.buckets;
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
-        [&] { scratch.buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
+        [&] { buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
+        [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
-        [&](std::uint32_t i) {
-          return scratch.buckets.live(i) && !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g);
+        [&](std::uint32_t slot) {
+          return buckets.strikesAt(slot) == 0 && !scratch.seeds.conflicts(buckets.at(slot).x, buckets.at(slot).g);
         },
-        [&](std::uint32_t i) {
-          scratch.chosen[i] = 1;
-          scratch.buckets.strikeOut(scratch.drawn[i], std::uint32_t(scratch.accepted.size() - 1));
+        [&](std::uint32_t slot) {
+          scratch.chosen[slot] = 1;
+          buckets.strikeOut(scratch.accepted.back(), std::uint32_t(scratch.accepted.size() - 1));
         });
   }
 
@@ -404,7 +409,8 @@ class TileFilter {
                         FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
     scratch.chosen.assign(scratch.drawn.size(), 0);
     selectGreedily(
-        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {},
+        tile, tileBox, haloWidth, seedsOf, scratch, work, t0, [] {}, [](std::uint32_t i) { return i; },
+        [&](std::uint32_t i) { return scratch.drawn[i]; },
         [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
         [&](std::uint32_t i) { return !scratch.seeds.conflicts(scratch.drawn[i].x, scratch.drawn[i].g); },
         [&](std::uint32_t i) {
@@ -456,36 +462,46 @@ class TileFilter {
         if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
       }
     }
-    return pushIntoGaps(tileBox, scale_ * field_.lipschitz(tileBox), scratch, [&](std::uint32_t i, SpacedPoint<D>& only) {
-      if (!strikeSelection_) {
-        only = scratch.blockers[i].second;
-        return scratch.blockers[i].first == 1;
-      }
-      // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
-      const int struck = scratch.buckets.strikes(i);
-      if (struck == 1) only = scratch.accepted[scratch.buckets.striker(i)];
-      return struck == 1 ||
-             (struck == 0 && scratch.seeds.countConflicts(scratch.drawn[i].x, scratch.drawn[i].g, only) == 1);
-    });
+    const double slope = scale_ * field_.lipschitz(tileBox);
+    if (!strikeSelection_)
+      return pushIntoGaps(
+          tileBox, slope, scratch, [&](std::uint32_t i) { return scratch.drawn[i]; },
+          [&](std::uint32_t i, SpacedPoint<D>& only) {
+            only = scratch.blockers[i].second;
+            return scratch.blockers[i].first == 1;
+          });
+    // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
+    const CandidateBuckets<D>& buckets = scratch.buckets;
+    return pushIntoGaps(
+        tileBox, slope, scratch, [&](std::uint32_t slot) { return buckets.at(slot); },
+        [&](std::uint32_t slot, SpacedPoint<D>& only) {
+          const int struck = buckets.strikesAt(slot);
+          if (struck == 1) only = scratch.accepted[buckets.strikerAt(slot)];
+          if (struck != 0) return struck == 1;
+          const SpacedPoint<D> c = buckets.at(slot);
+          return scratch.seeds.countConflicts(c.x, c.g, only) == 1;
+        });
   }
 
-  /// @brief fillGaps' pushes, each candidate in priority order.
+  /// @brief fillGaps' pushes, each candidate in priority order (the selection's ids in
+  /// scratch.order).
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
-  /// @param soleBlocker soleBlocker(i, q) -> bool: whether candidate i (not chosen) is pushed,
-  ///        from q
+  /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
+  /// @param soleBlocker soleBlocker(id, q) -> bool: whether the candidate (not chosen) is
+  ///        pushed, from q
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
-  template <class SoleBlocker>
+  template <class CandidateAt, class SoleBlocker>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
-                             const SoleBlocker& soleBlocker) const {
+                             const CandidateAt& candidateAt, const SoleBlocker& soleBlocker) const {
     const auto conflicts = [&](const Vec<D>& y, double gy) {
       return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy);
     };
     std::uint64_t added = 0;
-    for (const std::uint32_t i : scratch.order) {
+    for (const std::uint32_t id : scratch.order) {
       SpacedPoint<D> q;
-      if (scratch.chosen[i] || !soleBlocker(i, q)) continue;
-      const SpacedPoint<D>& c = scratch.drawn[i];
+      if (scratch.chosen[id] || !soleBlocker(id, q)) continue;
+      const SpacedPoint<D> c = candidateAt(id);
       const Vec<D> away = c.x - q.x;
       const double length = norm(away);
       if (!(length > 0)) continue;
