@@ -200,25 +200,27 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
       return reach_;
     const openvdb::Coord base(openvdb::Coord::floor(ijk));
     ThreadCache& cache = threadCache();
-    if (const float* v = cache.sampleAt(base)) {
-      constexpr int kY = kWindow + 1, kX = kY * kY;  // offsets of y + 1, x + 1
-      float data[2][2][2] = {{{v[0], v[1]}, {v[kY], v[kY + 1]}}, {{v[kX], v[kX + 1]}, {v[kX + kY], v[kX + kY + 1]}}};
-      return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+    // The 8 voxels from base up (one place where they are interpolated: two made the
+    // interpolation a call).
+    const float* v;
+    int dy, dx;  // offsets of y + 1, x + 1 from v
+    if ((v = cache.sampleAt(base))) {
+      dy = kWindow + 1;
+      dx = dy * dy;
+    } else {
+      // Mostly (7 in 8 per axis) the 8 voxels lie in one leaf node: read them from its buffer,
+      // found once, instead of through 8 accessor lookups; BoxSampler::sample does the rest.
+      constexpr int kLast = int(LeafNode::DIM) - 1;
+      const LeafNode* leaf = (base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast
+                                 ? cache.accessor().probeConstLeaf(base)
+                                 : nullptr;
+      if (!leaf) return static_cast<double>(openvdb::tools::BoxSampler::sample(cache.accessor(), ijk));
+      v = leaf->buffer().data() + LeafNode::coordToOffset(base);
+      dy = int(LeafNode::DIM);
+      dx = dy * dy;
     }
-    const Accessor& acc = cache.accessor();
-    // Mostly (7 in 8 per axis) the 8 voxels around x lie in one leaf node: read them from its
-    // buffer, found once, instead of through 8 accessor lookups; the same values and the same
-    // interpolation as BoxSampler::sample, which does the rest.
-    constexpr int kLast = int(LeafNode::DIM) - 1;
-    if ((base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast) {
-      if (const auto* leaf = acc.probeConstLeaf(base)) {
-        const float* v = leaf->buffer().data() + LeafNode::coordToOffset(base);
-        constexpr int kY = int(LeafNode::DIM), kX = kY * kY;  // offsets of y + 1, x + 1
-        float data[2][2][2] = {{{v[0], v[1]}, {v[kY], v[kY + 1]}}, {{v[kX], v[kX + 1]}, {v[kX + kY], v[kX + kY + 1]}}};
-        return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
-      }
-    }
-    return static_cast<double>(openvdb::tools::BoxSampler::sample(acc, ijk));
+    float data[2][2][2] = {{{v[0], v[1]}, {v[dy], v[dy + 1]}}, {{v[dx], v[dx + 1]}, {v[dx + dy], v[dx + dy + 1]}}};
+    return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
   }
 
  private:
