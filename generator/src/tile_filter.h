@@ -180,7 +180,8 @@ struct FilterScratch {
   // Lattice tiles (see TileFilter::filterLattice):
   std::vector<std::uint32_t> cellOf;          ///< the stratified cell of drawn[i]
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
-  std::vector<std::uint8_t> chosen;           ///< graded tiles: whether drawn[i] was accepted
+  std::vector<std::uint8_t> chosen;           ///< graded tiles: whether the candidate of this id (selectGreedily) was accepted
+  std::vector<std::uint32_t> pushable;        ///< the gap filling's candidates (TileFilter::fillGaps)
   std::vector<std::pair<int, SpacedPoint<D>>> blockers;  ///< filterBySeedGrid's gaps: per candidate, its blockers
   TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds and the gaps'
   CandidateLattice<D> cells;                  ///< the tile's candidates by cell
@@ -465,15 +466,24 @@ class TileFilter {
     const double slope = scale_ * field_.lipschitz(tileBox);
     if (!strikeSelection_)
       return pushIntoGaps(
-          tileBox, slope, scratch, [&](std::uint32_t i) { return scratch.drawn[i]; },
+          tileBox, slope, scratch, scratch.order, [&](std::uint32_t i) { return scratch.drawn[i]; },
           [&](std::uint32_t i, SpacedPoint<D>& only) {
             only = scratch.blockers[i].second;
             return scratch.blockers[i].first == 1;
           });
     // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
     const CandidateBuckets<D>& buckets = scratch.buckets;
+    // The candidates struck at most once and not chosen, in order, gathered without a branch
+    // (about one in five; the branch's misses cost more than the gathering).
+    scratch.pushable.resize(scratch.order.size());
+    std::size_t pushable = 0;
+    for (const std::uint32_t slot : scratch.order) {
+      scratch.pushable[pushable] = slot;
+      pushable += (buckets.strikesAt(slot) < 2) & !scratch.chosen[slot];
+    }
+    scratch.pushable.resize(pushable);
     return pushIntoGaps(
-        tileBox, slope, scratch, [&](std::uint32_t slot) { return buckets.at(slot); },
+        tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot, SpacedPoint<D>& only) {
           const int struck = buckets.strikesAt(slot);
           if (struck == 1) only = scratch.accepted[buckets.strikerAt(slot)];
@@ -483,8 +493,9 @@ class TileFilter {
         });
   }
 
-  /// @brief fillGaps' pushes, each candidate in priority order (the selection's ids in
-  /// scratch.order).
+  /// @brief fillGaps' pushes, each candidate in priority order.
+  /// @param ids the candidates not chosen that may have one blocker, in order (the selection's
+  ///        ids: see selectGreedily; others are skipped)
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
@@ -493,12 +504,13 @@ class TileFilter {
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
   template <class CandidateAt, class SoleBlocker>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
-                             const CandidateAt& candidateAt, const SoleBlocker& soleBlocker) const {
+                             const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
+                             const SoleBlocker& soleBlocker) const {
     const auto conflicts = [&](const Vec<D>& y, double gy) {
       return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy);
     };
     std::uint64_t added = 0;
-    for (const std::uint32_t id : scratch.order) {
+    for (const std::uint32_t id : ids) {
       SpacedPoint<D> q;
       if (scratch.chosen[id] || !soleBlocker(id, q)) continue;
       const SpacedPoint<D> c = candidateAt(id);
