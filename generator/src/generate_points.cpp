@@ -3,12 +3,17 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "tile_filter.h"
 #include "wellspaced/generator/octree.h"
@@ -48,7 +53,8 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
     return stats;
   }
 
-  // 2. Tiles: nodes of one level (see planTiles), filtered colour by colour.
+  // 2. Tiles: nodes of one level (see planTiles), each filtered once its neighbours of lower
+  // colour are.
   t0 = std::chrono::steady_clock::now();
   int minLeafLevel = kMaxTreeLevel;
   for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
@@ -60,37 +66,58 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
                              options.gapFilling);
   const std::vector<Tile> tiles = filter.tilesOf(leaves);
   stats.tiles = tiles.size();
-  constexpr int kColours = 1 << D;
-  std::array<std::vector<std::size_t>, kColours> byColour;
-  for (std::size_t t = 0; t < tiles.size(); ++t) byColour[tiles[t].colour].push_back(t);
-
+  auto tileIndexOf = [&](std::uint64_t code) -> long {
+    auto it = std::lower_bound(tiles.begin(), tiles.end(), code,
+                               [](const Tile& t, std::uint64_t c) { return t.code < c; });
+    return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
+  };
   std::vector<TileSeeds<D>> seeds(tiles.size());
   // The neighbours' seeds, of the colours filtered before.
   auto seedsOf = [&](std::uint64_t code) -> const TileSeeds<D>* {
-    auto it = std::lower_bound(tiles.begin(), tiles.end(), code,
-                               [](const Tile& t, std::uint64_t c) { return t.code < c; });
-    return it != tiles.end() && it->code == code ? &seeds[std::size_t(it - tiles.begin())] : nullptr;
+    const long t = tileIndexOf(code);
+    return t >= 0 ? &seeds[std::size_t(t)] : nullptr;
   };
+  // A tile's seeds depend only on its neighbours of lower colour (TileFilter): each tile waits
+  // for those, and its neighbours of higher colour (in later[first[t], first[t + 1])) for it.
+  // No barrier after each colour: measured, 5-6 interleaved runs, medians, the filter phase of
+  // the 10^6 cube 0.172 -> 0.165 s, of the graded scene with sizes halved 0.971 -> 0.961 s.
+  std::vector<std::size_t> firstLater(tiles.size() + 1, 0);
+  std::vector<std::uint32_t> later;
+  const std::unique_ptr<std::atomic<int>[]> waiting(new std::atomic<int>[tiles.size()]);
+  for (std::size_t t = 0; t < tiles.size(); ++t) waiting[t].store(0, std::memory_order_relaxed);
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    forEachAdjacentCell<D>(plan.level, tiles[t].code, [&](int, std::uint64_t code) {
+      const long u = tileIndexOf(code);
+      if (u < 0 || tiles[std::size_t(u)].colour <= tiles[t].colour) return;
+      later.push_back(std::uint32_t(u));
+      waiting[std::size_t(u)].fetch_add(1, std::memory_order_relaxed);
+    });
+    firstLater[t + 1] = later.size();
+  }
   std::vector<TileWork> work(tiles.size());
   tbb::enumerable_thread_specific<FilterScratch<D>> scratch;
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  std::size_t done = 0;
-  for (int colour = 0; colour < kColours; ++colour) {
-    report("filter", double(done) / double(tiles.size()));
-    const auto& list = byColour[colour];
-    arena.execute([&] {
-      tbb::parallel_for(
-          std::size_t{0}, list.size(),
-          [&](std::size_t i) {
-            FilterScratch<D>& local = scratch.local();
-            work[list[i]] = filter.filter(tiles[list[i]], *tree, seedsOf, local);
-            seeds[list[i]] =
-                local.acceptedAt(local.pool.keep(local.accepted.data(), local.accepted.data() + local.accepted.size()));
-          },
-          tbb::simple_partitioner());
-    });
-    done += list.size();
-  }
+  // Progress from the calling thread only (it takes tiles too): the callback need not be
+  // thread-safe.
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<std::size_t> done{0};
+  report("filter", 0);
+  tbb::task_group group;
+  std::function<void(std::size_t)> filterTile = [&](std::size_t t) {
+    FilterScratch<D>& local = scratch.local();
+    work[t] = filter.filter(tiles[t], *tree, seedsOf, local);
+    seeds[t] = local.acceptedAt(local.pool.keep(local.accepted.data(), local.accepted.data() + local.accepted.size()));
+    // Released (acq_rel): the neighbour that starts reads this tile's seeds.
+    for (std::size_t k = firstLater[t]; k < firstLater[t + 1]; ++k)
+      if (waiting[later[k]].fetch_sub(1, std::memory_order_acq_rel) == 1) group.run([&, u = later[k]] { filterTile(u); });
+    const std::size_t finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (std::this_thread::get_id() == caller) report("filter", double(finished) / double(tiles.size()));
+  };
+  arena.execute([&] {
+    for (std::size_t t = 0; t < tiles.size(); ++t)
+      if (waiting[t].load(std::memory_order_relaxed) == 0) group.run([&, t] { filterTile(t); });
+    group.wait();
+  });
   report("filter", 1);
   tree.reset();
   for (const TileWork& w : work) addTileWork(stats, w);
