@@ -108,6 +108,37 @@ Decided nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   return {0, -1};
 }
 
+/// nodeValue's value alone (the same comparisons, hence the same value), without the primitive:
+/// signedBound's, called for every voxel of the boundary's band and every candidate near it.
+template <int D>
+double nodeSignedBound(const CsgNode<D>& n, const Vec<D>& x) {
+  switch (n.op) {
+    case CsgOp::Box:
+      return boxSignedDistance(n.box, x);
+    case CsgOp::Sphere:
+      return distance(x, n.center) - n.radius;
+    case CsgOp::Union: {
+      double v = std::numeric_limits<double>::infinity();
+      for (const auto& c : n.children)
+        if (const double d = nodeSignedBound(c, x); d < v) v = d;
+      return v;
+    }
+    case CsgOp::Intersection: {
+      double v = -std::numeric_limits<double>::infinity();
+      for (const auto& c : n.children)
+        if (const double d = nodeSignedBound(c, x); d > v) v = d;
+      return v;
+    }
+    case CsgOp::Difference: {
+      double v = nodeSignedBound(n.children.front(), x);
+      for (size_t i = 1; i < n.children.size(); ++i)
+        if (const double d = nodeSignedBound(n.children[i], x); -d > v) v = -d;
+      return v;
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 template <int D>
@@ -126,7 +157,7 @@ CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
 
 template <int D>
 double CsgDomain<D>::signedBound(const Vec<D>& x) const {
-  return nodeValue(root_, x).value;
+  return nodeSignedBound(root_, x);
 }
 
 template <int D>
