@@ -198,7 +198,10 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     // Far away (or NaN): such points are outside.
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
       return reach_;
-    const openvdb::Coord base(openvdb::Coord::floor(ijk));
+    // Coord::floor's std::floor by truncation (|ijk| < kFar): on baseline x86-64, std::floor is
+    // a dozen instructions.
+    const auto floorOf = [](double t) { return int(t) - int(t < double(int(t))); };
+    const openvdb::Coord base(floorOf(ijk[0]), floorOf(ijk[1]), floorOf(ijk[2]));
     ThreadCache& cache = threadCache();
     // The 8 voxels from base up (one place where they are interpolated: two made the
     // interpolation a call).
