@@ -34,17 +34,35 @@ class CandidateBuckets {
     for (const int k : active_) classes_[std::size_t(k)].gMax = 0;  // gMax 0: no candidate yet
     active_.clear();
     classOf_.resize(n);
+    // The class's box and largest g kept in locals while the candidates stay in one class (runs
+    // of a leaf mostly do): updating its members made a chain through memory per candidate.
+    int current = -1;
+    AABB<D> box;
+    double gMax = 0;
+    const auto keep = [&] {
+      if (current < 0) return;
+      Class& c = classes_[std::size_t(current)];
+      c.box = box;
+      c.gMax = gMax;
+    };
     for (std::size_t i = 0; i < n; ++i) {
       const int k = spacingClass(gTop, candidates[i].g, kClasses);
       classOf_[i] = std::uint8_t(k);
-      Class& c = classes_[std::size_t(k)];
-      if (c.gMax == 0) {
-        active_.push_back(k);
-        c.box = AABB<D>{};
+      if (k != current) {
+        keep();
+        current = k;
+        Class& c = classes_[std::size_t(k)];
+        if (c.gMax == 0) {
+          active_.push_back(k);
+          c.box = AABB<D>{};
+        }
+        box = c.box;
+        gMax = c.gMax;
       }
-      c.box.extend(candidates[i].x);
-      c.gMax = std::max(c.gMax, candidates[i].g);
+      box.extend(candidates[i].x);
+      gMax = std::max(gMax, candidates[i].g);
     }
+    keep();
     std::size_t buckets = 0;
     for (const int k : active_) {
       Class& c = classes_[std::size_t(k)];
