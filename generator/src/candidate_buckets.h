@@ -93,7 +93,7 @@ class CandidateBuckets {
     for (auto& axis : coordinates_) axis.resize(n);
     spacing_.resize(n);
     slotOf_.resize(n);
-    // Three slots of padding: strikeAvx2's last group of a row reads and writes 4 lanes.
+    // Three slots of padding: strikeAvx2's last group of a row reads and writes 4 lanes' strikes.
     strikes_.assign(n + 3, 0);
     striker_.resize(n + 3);
     next_.assign(start_.begin(), start_.end() - 1);
@@ -206,7 +206,9 @@ class CandidateBuckets {
   /// order as conflictDistance2 and conflictRadius2 (and no fused multiply-add), hence the same
   /// answers to the bit. The last group of the row masks its lanes from last on (rows are
   /// short: the scalar loop for them took a quarter of the strikes' time): their coordinates are
-  /// not loaded, their strikes and strikers are written back unchanged. The arrays are read
+  /// not loaded, their strikes are written back unchanged. A striker is stored only in the lanes
+  /// struck for the first time (a masked store: the selection's thread seconds 0.497 -> 0.486
+  /// on the halved graded scene against a load, a blend and a store). The arrays are read
   /// through locals: stores through a byte pointer could alias the members, which every
   /// iteration would then reload.
   [[gnu::target("avx2")]] void strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first,
@@ -242,8 +244,7 @@ class CandidateBuckets {
       n += hit & ~(n >> 1) & 0x01010101u;
       std::memcpy(strikes + s, &n, sizeof n);
       const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(firstHit))), _mm_setzero_si128());
-      auto* strikerLanes = reinterpret_cast<__m128i*>(striker + s);
-      _mm_storeu_si128(strikerLanes, _mm_blendv_epi8(_mm_loadu_si128(strikerLanes), ids, firstLanes));
+      _mm_maskstore_epi32(reinterpret_cast<int*>(striker + s), firstLanes, ids);
     }
   }
 
