@@ -710,17 +710,27 @@ TEST(Voxelize, EmptyDomainReadsReachEverywhere) {
   EXPECT_GT(sampleSignedDistance(*grid, v3(0.5, 0.5, 0.5)), 0);
 }
 
-TEST(Voxelize, ConcurrentReadsAgree) {
-  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
-                                                sphere(v3(0.5, 0.5, 0.5), 0.4)}));
-  VoxelizeOptions o;
-  o.voxelSize = 0.04;
-  o.bandWidth = 0.1;
-  const auto grid = voxelizeDomain(dom, o);
+/// n points uniform in the cube [lo, hi]^3.
+std::vector<V3> uniformPoints(std::uint64_t seed, int n, double lo, double hi) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
   std::vector<V3> pts;
-  std::mt19937_64 rng(8);
-  std::uniform_real_distribution<double> u(-0.2, 1.2);
-  for (int i = 0; i < 20000; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
+  for (int i = 0; i < n; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
+  return pts;
+}
+
+/// The unit box minus a sphere, voxelized with a band of 0.1.
+std::shared_ptr<const BoundaryDistance<3>> unitBoxMinusSphereGrid(const V3& centre, double radius, double voxelSize) {
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(centre, radius)}));
+  VoxelizeOptions o;
+  o.voxelSize = voxelSize;
+  o.bandWidth = 0.1;
+  return voxelizeDomain(dom, o);
+}
+
+TEST(Voxelize, ConcurrentReadsAgree) {
+  const auto grid = unitBoxMinusSphereGrid(v3(0.5, 0.5, 0.5), 0.4, 0.04);
+  const std::vector<V3> pts = uniformPoints(8, 20000, -0.2, 1.2);
   std::vector<double> serial(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) serial[i] = grid->distance(pts[i]);
   std::vector<std::vector<double>> par(4, std::vector<double>(pts.size()));
@@ -737,18 +747,11 @@ TEST(Voxelize, ConcurrentReadsAgree) {
 // Queries in a row from one block of voxels read a dense copy of it (a window); scattered ones
 // read the tree. Both must give the same samples, also across the grid's leaf nodes.
 TEST(Voxelize, ClusteredAndScatteredReadsAgree) {
-  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)),
-                                                sphere(v3(0.5, 0.5, 1), 0.3)}));
-  VoxelizeOptions o;
-  o.voxelSize = 0.02;
-  o.bandWidth = 0.1;
-  const auto grid = voxelizeDomain(dom, o);
-  std::vector<V3> pts;
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-0.1, 1.1);
-  for (int i = 0; i < 30000; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
+  const auto grid = unitBoxMinusSphereGrid(v3(0.5, 0.5, 1), 0.3, 0.02);
+  std::vector<V3> pts = uniformPoints(11, 30000, -0.1, 1.1);
   // Points on the faces between leaf nodes (every 8 voxels): their samples straddle two.
-  for (int i = 0; i < 3000; ++i) pts.push_back(v3(8 * 0.02 * std::floor(u(rng) / 0.16) + 0.0199, u(rng), u(rng)));
+  for (const V3& p : uniformPoints(12, 3000, -0.1, 1.1))
+    pts.push_back(v3(8 * 0.02 * std::floor(p[0] / 0.16) + 0.0199, p[1], p[2]));
   std::vector<double> scattered(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) scattered[i] = grid->distance(pts[i]);
   // Clustered: by block of 16 voxels, each block's points in a row.
