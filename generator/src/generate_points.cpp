@@ -78,7 +78,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
     return t >= 0 ? &seeds[std::size_t(t)] : nullptr;
   };
   // A tile's seeds depend only on its neighbours of lower colour (TileFilter): each tile waits
-  // for those, and its neighbours of higher colour (in later[first[t], first[t + 1])) for it.
+  // for those, and its neighbours of higher colour (later[firstLater[t] .. firstLater[t + 1])) for it.
   // No barrier after each colour: measured, 5-6 interleaved runs, medians, the filter phase of
   // the 10^6 cube 0.172 -> 0.165 s, of the graded scene with sizes halved 0.971 -> 0.961 s.
   std::vector<std::size_t> firstLater(tiles.size() + 1, 0);

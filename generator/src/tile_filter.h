@@ -471,7 +471,6 @@ class TileFilter {
             only = scratch.blockers[i].second;
             return scratch.blockers[i].first == 1;
           });
-    // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
     const CandidateBuckets<D>& buckets = scratch.buckets;
     // The candidates struck at most once and not chosen, in order, gathered without a branch
     // (about one in five; the branch's misses cost more than the gathering).
@@ -485,6 +484,7 @@ class TileFilter {
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot, SpacedPoint<D>& only) {
+          // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
           const int struck = buckets.strikesAt(slot);
           if (struck == 1) only = scratch.accepted[buckets.strikerAt(slot)];
           if (struck != 0) return struck == 1;
