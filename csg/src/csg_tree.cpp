@@ -74,78 +74,74 @@ bool exactOn(const CsgNode<D>& n, bool inside) {
   }
 }
 
-/// A node's value and the primitive it comes from: min and max pass one child's value through.
+/// primitiveSignedDistance's body, for nodeValue: the exported function is interposable in a
+/// shared library, so the compiler would not inline it there, and signedBound runs for every
+/// voxel of the boundary's band and every candidate near it.
+template <int D>
+double primitiveDistance(const CsgNode<D>& p, const Vec<D>& x) {
+  if (p.op == CsgOp::Sphere) return distance(x, p.center) - p.radius;
+  assert(p.op == CsgOp::Box);
+  return boxSignedDistance(p.box, x);
+}
+
+/// A node's value and, with kPrimitive, the primitive it comes from: min and max pass one
+/// child's value through. signedBound carries the value alone (measured on bench/run's graded
+/// scene with sizes halved, 6 interleaved runs: grid phase 0.115 -> 0.111 s against carrying the
+/// primitive too).
+template <bool kPrimitive>
 struct Decided {
   double value;
   int primitive;
 };
+template <>
+struct Decided<false> {
+  double value;
+};
 
-template <int D>
-Decided nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
-  switch (n.op) {
-    case CsgOp::Box:
-    case CsgOp::Sphere:
-      return {primitiveSignedDistance(n, x), n.primitiveId};
-    case CsgOp::Union: {
-      Decided v{std::numeric_limits<double>::infinity(), -1};
-      for (const auto& c : n.children)
-        if (const Decided d = nodeValue(c, x); d.value < v.value) v = d;
-      return v;
-    }
-    case CsgOp::Intersection: {
-      Decided v{-std::numeric_limits<double>::infinity(), -1};
-      for (const auto& c : n.children)
-        if (const Decided d = nodeValue(c, x); d.value > v.value) v = d;
-      return v;
-    }
-    case CsgOp::Difference: {
-      Decided v = nodeValue(n.children.front(), x);
-      for (size_t i = 1; i < n.children.size(); ++i)
-        if (const Decided d = nodeValue(n.children[i], x); -d.value > v.value) v = {-d.value, d.primitive};
-      return v;
-    }
-  }
-  return {0, -1};
+template <bool kPrimitive>
+Decided<kPrimitive> decided(double value, int primitive) {
+  if constexpr (kPrimitive)
+    return {value, primitive};
+  else
+    return {value};
 }
 
-/// nodeValue's value alone (the same comparisons, hence the same value), without the primitive:
-/// signedBound's, called for every voxel of the boundary's band and every candidate near it.
-template <int D>
-double nodeSignedBound(const CsgNode<D>& n, const Vec<D>& x) {
+template <bool kPrimitive, int D>
+Decided<kPrimitive> nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   switch (n.op) {
     case CsgOp::Box:
-      return boxSignedDistance(n.box, x);
     case CsgOp::Sphere:
-      return distance(x, n.center) - n.radius;
+      return decided<kPrimitive>(primitiveDistance(n, x), n.primitiveId);
     case CsgOp::Union: {
-      double v = std::numeric_limits<double>::infinity();
+      Decided<kPrimitive> v = decided<kPrimitive>(std::numeric_limits<double>::infinity(), -1);
       for (const auto& c : n.children)
-        if (const double d = nodeSignedBound(c, x); d < v) v = d;
+        if (const auto d = nodeValue<kPrimitive>(c, x); d.value < v.value) v = d;
       return v;
     }
     case CsgOp::Intersection: {
-      double v = -std::numeric_limits<double>::infinity();
+      Decided<kPrimitive> v = decided<kPrimitive>(-std::numeric_limits<double>::infinity(), -1);
       for (const auto& c : n.children)
-        if (const double d = nodeSignedBound(c, x); d > v) v = d;
+        if (const auto d = nodeValue<kPrimitive>(c, x); d.value > v.value) v = d;
       return v;
     }
     case CsgOp::Difference: {
-      double v = nodeSignedBound(n.children.front(), x);
+      Decided<kPrimitive> v = nodeValue<kPrimitive>(n.children.front(), x);
       for (size_t i = 1; i < n.children.size(); ++i)
-        if (const double d = nodeSignedBound(n.children[i], x); -d > v) v = -d;
+        if (const auto d = nodeValue<kPrimitive>(n.children[i], x); -d.value > v.value) {
+          v = d;
+          v.value = -d.value;
+        }
       return v;
     }
   }
-  return 0;
+  return decided<kPrimitive>(0, -1);
 }
 
 }  // namespace
 
 template <int D>
 double primitiveSignedDistance(const CsgNode<D>& p, const Vec<D>& x) {
-  if (p.op == CsgOp::Sphere) return distance(x, p.center) - p.radius;
-  assert(p.op == CsgOp::Box);
-  return boxSignedDistance(p.box, x);
+  return primitiveDistance(p, x);
 }
 
 template <int D>
@@ -157,12 +153,12 @@ CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
 
 template <int D>
 double CsgDomain<D>::signedBound(const Vec<D>& x) const {
-  return nodeSignedBound(root_, x);
+  return nodeValue<false>(root_, x).value;
 }
 
 template <int D>
 int CsgDomain<D>::decidingPrimitive(const Vec<D>& x) const {
-  return nodeValue(root_, x).primitive;
+  return nodeValue<true>(root_, x).primitive;
 }
 
 template <int D>
