@@ -1097,6 +1097,11 @@ void checkBucketStrikes(std::uint64_t seed) {
     }
     classes += int(std::log2(gTop / gLow)) + 1;
     buckets.reset(candidates.data(), candidates.size(), gTop);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {  // each candidate in its slot
+      const SpacedPoint<D> at = buckets.at(buckets.slotOf(std::uint32_t(i)));
+      ASSERT_EQ(at.x, candidates[i].x) << "candidate " << i;
+      ASSERT_EQ(at.g, candidates[i].g) << "candidate " << i;
+    }
     std::vector<int> strikes(candidates.size(), 0);
     std::vector<std::uint32_t> striker(candidates.size(), 0);
     for (std::uint32_t strike = 0; strike < 60; ++strike) {
@@ -1124,11 +1129,11 @@ void checkBucketStrikes(std::uint64_t seed) {
           twice += strikes[i] == 2;
         }
         borderline += std::abs(d2 - m2) < 1e-9 * m2;
-        const auto c = std::uint32_t(i);
-        ASSERT_EQ(buckets.live(c), strikes[i] == 0) << "strike " << strike << ", candidate " << i;
-        ASSERT_EQ(buckets.strikes(c), strikes[i]) << "strike " << strike << ", candidate " << i;
+        const std::uint32_t slot = buckets.slotOf(std::uint32_t(i));
+        ASSERT_EQ(buckets.strikesAt(slot) == 0, strikes[i] == 0) << "strike " << strike << ", candidate " << i;
+        ASSERT_EQ(buckets.strikesAt(slot), strikes[i]) << "strike " << strike << ", candidate " << i;
         if (strikes[i] > 0) {
-          ASSERT_EQ(buckets.striker(c), striker[i]) << "strike " << strike << ", candidate " << i;
+          ASSERT_EQ(buckets.strikerAt(slot), striker[i]) << "strike " << strike << ", candidate " << i;
         }
       }
     }

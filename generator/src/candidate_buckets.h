@@ -93,9 +93,10 @@ class CandidateBuckets {
     for (auto& axis : coordinates_) axis.resize(n);
     spacing_.resize(n);
     slotOf_.resize(n);
-    // Three slots of padding: strikeAvx2's last group of a row reads and writes 4 lanes' strikes.
+    // Three slots of padding: strikeAvx2's last group of a row reads and writes 4 lanes' strikes
+    // (its strikers' store is masked).
     strikes_.assign(n + 3, 0);
-    striker_.resize(n + 3);
+    striker_.resize(n);
     next_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t slot = next_[bucketOf_[i]]++;
@@ -120,13 +121,6 @@ class CandidateBuckets {
   /// The id (strikeOut's) of the first seed that struck out the candidate in this slot, if it
   /// was struck.
   std::uint32_t strikerAt(std::uint32_t slot) const { return striker_[slot]; }
-
-  /// Whether no seed has struck out candidate i.
-  bool live(std::uint32_t i) const { return strikesAt(slotOf(i)) == 0; }
-  /// How many seeds struck out candidate i: 0, 1 or 2 (2 or more).
-  int strikes(std::uint32_t i) const { return strikesAt(slotOf(i)); }
-  /// The id (strikeOut's) of the first seed that struck out candidate i, if strikes(i) > 0.
-  std::uint32_t striker(std::uint32_t i) const { return strikerAt(slotOf(i)); }
 
   /// @brief Strike out the candidates p that conflict with the seed:
   /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), the seed grid's test.

@@ -395,7 +395,9 @@ class TileFilter {
         [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
         [&](std::uint32_t slot) {
-          return buckets.strikesAt(slot) == 0 && !scratch.seeds.conflicts(buckets.at(slot).x, buckets.at(slot).g);
+          if (buckets.strikesAt(slot) != 0) return false;
+          const SpacedPoint<D> c = buckets.at(slot);
+          return !scratch.seeds.conflicts(c.x, c.g);
         },
         [&](std::uint32_t slot) {
           scratch.chosen[slot] = 1;
@@ -469,7 +471,7 @@ class TileFilter {
           tileBox, slope, scratch, scratch.order, [&](std::uint32_t i) { return scratch.drawn[i]; },
           [&](std::uint32_t i, SpacedPoint<D>& only) {
             only = scratch.blockers[i].second;
-            return scratch.blockers[i].first == 1;
+            return !scratch.chosen[i] && scratch.blockers[i].first == 1;  // blockers are counted for the others
           });
     const CandidateBuckets<D>& buckets = scratch.buckets;
     // The candidates struck at most once and not chosen, in order, gathered without a branch
@@ -484,23 +486,25 @@ class TileFilter {
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot, SpacedPoint<D>& only) {
-          // The buckets' strikes count the selection's seeds; with none, the halo's in the seed grid.
-          const int struck = buckets.strikesAt(slot);
-          if (struck == 1) only = scratch.accepted[buckets.strikerAt(slot)];
-          if (struck != 0) return struck == 1;
+          // The buckets' strikes count the selection's seeds (at most one here); with none, the
+          // halo's in the seed grid.
+          if (buckets.strikesAt(slot) == 1) {
+            only = scratch.accepted[buckets.strikerAt(slot)];
+            return true;
+          }
           const SpacedPoint<D> c = buckets.at(slot);
           return scratch.seeds.countConflicts(c.x, c.g, only) == 1;
         });
   }
 
   /// @brief fillGaps' pushes, each candidate in priority order.
-  /// @param ids the candidates not chosen that may have one blocker, in order (the selection's
-  ///        ids: see selectGreedily; others are skipped)
+  /// @param ids the candidates that may have one blocker, in order (the selection's ids: see
+  ///        selectGreedily)
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
-  /// @param soleBlocker soleBlocker(id, q) -> bool: whether the candidate (not chosen) is
-  ///        pushed, from q
+  /// @param soleBlocker soleBlocker(id, q) -> bool: whether the candidate is pushed, from q
+  ///        (false for a chosen one)
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
   template <class CandidateAt, class SoleBlocker>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
@@ -512,7 +516,7 @@ class TileFilter {
     std::uint64_t added = 0;
     for (const std::uint32_t id : ids) {
       SpacedPoint<D> q;
-      if (scratch.chosen[id] || !soleBlocker(id, q)) continue;
+      if (!soleBlocker(id, q)) continue;
       const SpacedPoint<D> c = candidateAt(id);
       const Vec<D> away = c.x - q.x;
       const double length = norm(away);
