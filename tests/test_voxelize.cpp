@@ -671,6 +671,48 @@ TEST(Voxelize, BoundsOverBoxesHoldTheSampledDistances) {
   }
 }
 
+TEST(Voxelize, BoundsOverBoxesAreTheirStencilsSampleRange) {
+  // Boxes of 4 to 60 voxels a side at random offsets (across leaf nodes of 8^3 voxels, whole, in rows
+  // and in parts): the bounds are those of the least and the largest |sample| of the stencil
+  // (the samples from floor(lo / h) to floor(hi / h) + 1, each read one by one at its voxel),
+  // none below where the samples change sign, tightened by the default's.
+  std::mt19937_64 rng(89);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double voxel = 0.02;
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(v3(0.5, 0.5, 1), 0.3)}));
+  VoxelizeOptions o;
+  o.voxelSize = voxel;
+  o.bandWidth = 20 * voxel;
+  const auto grid = voxelizeDomain(dom, o);
+  for (int t = 0; t < 200; ++t) {
+    const double side = voxel * (4.5 + 35 * u(rng));  // within kMostLeafNodes
+    const V3 c = v3(-0.1 + 1.1 * u(rng), -0.1 + 1.1 * u(rng), -0.1 + 1.1 * u(rng));
+    const AABB<3> b{c, c + v3(side, side * (0.5 + u(rng)), side * (0.5 + u(rng)))};
+    std::array<int, 3> first, last;
+    for (int k = 0; k < 3; ++k) {
+      first[k] = int(std::floor(b.lo[k] / voxel));
+      last[k] = int(std::floor(b.hi[k] / voxel)) + 1;
+    }
+    double least = std::numeric_limits<double>::infinity(), largest = 0;
+    bool negative = false, positive = false;
+    for (int i = first[0]; i <= last[0]; ++i)
+      for (int j = first[1]; j <= last[1]; ++j)
+        for (int l = first[2]; l <= last[2]; ++l) {
+          const double v = sampleSignedDistance(*grid, v3(i * voxel, j * voxel, l * voxel));
+          negative |= v < 0;
+          positive |= v > 0;
+          least = std::min(least, std::abs(v));
+          largest = std::max(largest, std::abs(v));
+        }
+    const BoxBounds bb = boundsOf(*grid, b);
+    SCOPED_TRACE("box " + std::to_string(t) + " side " + std::to_string(side / voxel) + " voxels");
+    const double tolerance = 1e-5 * grid->reach();  // the bounds' rounding margin, a sample's read
+    EXPECT_NEAR(bb.hi, std::min(bb.defaultHi, largest), tolerance);
+    EXPECT_NEAR(bb.lo, negative && positive ? bb.defaultLo : std::max(bb.defaultLo, std::min(grid->reach(), least)),
+                tolerance);
+  }
+}
+
 TEST(Voxelize, BoundsFarFromTheBoundaryReadReach) {
   // A box of the band's size deep inside: the default (centre's distance, reach, less sqrt(3)
   // half-diagonals) finds nothing; the samples, all at reach, bound the distance exactly.

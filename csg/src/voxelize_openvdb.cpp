@@ -50,6 +50,7 @@
 #include <optional>
 #include <stdexcept>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include "wellspaced/errors.h"
@@ -116,7 +117,24 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
         tree_(&grid_->constTree()),
         invVoxel_(1.0 / voxelSize),
         reach_(reach),
-        id_(nextId()) {}
+        id_(nextId()) {
+    std::vector<const LeafNode*> leaves;
+    leaves.reserve(tree_->leafCount());
+    for (auto it = tree_->cbeginLeaf(); it; ++it) leaves.push_back(&*it);
+    leafRanges_.resize(leaves.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 64), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const float* values = leaves[i]->buffer().data();
+        LeafRanges& ranges = leafRanges_[i];
+        for (int row = 0; row < kRows; ++row) {
+          for (int l = 0; l < kDim; ++l) ranges.row[row].take(values[row * kDim + l]);
+          ranges.whole.take(ranges.row[row]);
+        }
+      }
+    });
+    leafIndex_.reserve(leaves.size());
+    for (std::size_t i = 0; i < leaves.size(); ++i) leafIndex_.emplace(leaves[i], std::uint32_t(i));
+  }
 
   double distance(const Vec<3>& x) const override {
     const double d = std::abs(signedDistance(x));
@@ -124,6 +142,12 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   }
 
   double reach() const override { return reach_; }
+
+  /// The grid's memory and its leaf nodes' ranges' (bytes).
+  std::uint64_t memoryBytes() const {
+    return grid_->memUsage() + leafRanges_.size() * sizeof(LeafRanges) +
+           leafIndex_.size() * (sizeof(std::pair<const LeafNode*, std::uint32_t>) + 2 * sizeof(void*));
+  }
 
   /// @brief The bounds of distance() over the box from the grid's samples: x's trilinear value
   /// is a convex combination of the 8 samples around it, all within the box's stencil (the
@@ -134,14 +158,15 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// a lower bound at all, however far from the boundary. A box within a voxel or two is bounded
   /// better by the default (its stencil reaches a voxel beyond it): both are sound, so the
   /// tighter of each is taken, for boxes of kLeastStencilVoxels and more. Samples are read a
-  /// leaf node at a time; a box over more than kMostLeafNodes leaf nodes (the octree's top
-  /// levels) takes the default alone.
+  /// leaf node at a time, through its ranges (leafRanges_) where the stencil covers the whole
+  /// node or whole rows of it: the same samples, the same bounds. A box over more than
+  /// kMostLeafNodes leaf nodes (the octree's top levels) takes the default alone.
   void bounds(const AABB<3>& box, double& lo, double& hi) const override {
     BoundaryDistance<3>::bounds(box, lo, hi);
     if (box.maxExtent() * invVoxel_ < kLeastStencilVoxels) return;
     openvdb::Coord first, last;
     double leafNodes = 1;
-    constexpr int kDim = int(FloatTree::LeafNodeType::DIM), kLog2Dim = int(FloatTree::LeafNodeType::LOG2DIM);
+    constexpr int kLog2Dim = int(LeafNode::LOG2DIM);
     for (int k = 0; k < 3; ++k) {
       const double a = box.lo[k] * invVoxel_, b = box.hi[k] * invVoxel_;
       if (!(a > -kFar && b < kFar && a <= b)) return;
@@ -151,39 +176,40 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     }
     if (leafNodes > kMostLeafNodes) return;
     const Accessor& acc = accessor();
-    float least = std::numeric_limits<float>::infinity(), largest = 0;
-    bool negative = false, positive = false;
-    auto take = [&](float v) {
-      negative |= v < 0;
-      positive |= v > 0;
-      least = std::min(least, std::abs(v));
-      largest = std::max(largest, std::abs(v));
-    };
+    SampleRange range;
     openvdb::Coord node;
     for (node[0] = first[0] & ~(kDim - 1); node[0] <= last[0]; node[0] += kDim)
       for (node[1] = first[1] & ~(kDim - 1); node[1] <= last[1]; node[1] += kDim)
         for (node[2] = first[2] & ~(kDim - 1); node[2] <= last[2]; node[2] += kDim) {
           const auto* leaf = acc.probeConstLeaf(node);
           if (!leaf) {  // one tile value (active or not) over the whole leaf node's extent
-            take(acc.getValue(node));
+            range.take(acc.getValue(node));
             continue;
           }
-          const float* values = leaf->buffer().data();
           openvdb::Coord a, b;
           for (int k = 0; k < 3; ++k) {
             a[k] = std::max(first[k], node[k]) - node[k];
             b[k] = std::min(last[k], node[k] + kDim - 1) - node[k];
           }
+          const LeafRanges& ranges = leafRanges_[leafIndex_.find(leaf)->second];
+          const bool wholeRows = a[2] == 0 && b[2] == kDim - 1;
+          if (wholeRows && a[0] == 0 && b[0] == kDim - 1 && a[1] == 0 && b[1] == kDim - 1) {
+            range.take(ranges.whole);
+            continue;
+          }
+          const float* values = leaf->buffer().data();
           for (int i = a[0]; i <= b[0]; ++i)
-            for (int j = a[1]; j <= b[1]; ++j) {
-              const float* row = values + (i * kDim + j) * kDim;
-              for (int l = a[2]; l <= b[2]; ++l) take(row[l]);
-            }
+            for (int j = a[1]; j <= b[1]; ++j)
+              range.take(wholeRows ? ranges.row[i * kDim + j] : rangeOf(values + (i * kDim + j) * kDim, a[2], b[2]));
         }
+    // The bounds of |samples|: where all have one sign, the least |sample| is the least or
+    // the largest sample; with both signs there is no lower bound.
     // The float interpolation rounds within a few ulps of its samples' magnitude.
     constexpr double kRounding = 1e-6;
-    if (!(negative && positive)) lo = std::max(lo, std::min(reach_, double(least) * (1 - kRounding)));
-    hi = std::min(hi, double(largest) * (1 + kRounding));
+    const bool negative = range.least < 0, positive = range.largest > 0;
+    const float leastMagnitude = negative ? -range.largest : range.least;
+    if (!(negative && positive)) lo = std::max(lo, std::min(reach_, double(leastMagnitude) * (1 - kRounding)));
+    hi = std::min(hi, double(std::max(range.largest, -range.least)) * (1 + kRounding));
   }
 
   /// @brief Trilinear sample of the grid at world position x (negative inside); thread-safe.
@@ -229,6 +255,36 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
  private:
   using Accessor = openvdb::tree::ValueAccessor<const FloatTree, false>;
   using LeafNode = FloatTree::LeafNodeType;
+  static constexpr int kDim = int(LeafNode::DIM);
+  static constexpr int kRows = kDim * kDim;  ///< a leaf node's rows along z
+
+  /// The least and the largest of some samples (signed).
+  struct SampleRange {
+    float least = std::numeric_limits<float>::infinity();
+    float largest = -std::numeric_limits<float>::infinity();
+    void take(float v) {
+      least = std::min(least, v);
+      largest = std::max(largest, v);
+    }
+    void take(const SampleRange& r) {
+      least = std::min(least, r.least);
+      largest = std::max(largest, r.largest);
+    }
+  };
+  /// The range of row[first..last].
+  static SampleRange rangeOf(const float* row, int first, int last) {
+    float least = row[first], largest = row[first];
+    for (int l = first + 1; l <= last; ++l) {
+      least = row[l] < least ? row[l] : least;
+      largest = row[l] > largest ? row[l] : largest;
+    }
+    return {least, largest};
+  }
+  /// A leaf node's sample ranges: of each row along z (x-major, as its buffer) and of the whole.
+  struct LeafRanges {
+    std::array<SampleRange, kRows> row;
+    SampleRange whole;
+  };
   /// A window's block side in voxels: a multiple of the leaf nodes' (its copy reads whole ones).
   static constexpr int kWindow = 2 * int(LeafNode::DIM);
   static constexpr int kWindowShift = 1 + int(LeafNode::LOG2DIM);
@@ -342,6 +398,14 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   double invVoxel_;
   double reach_;
   std::uint64_t id_;  ///< unique over the process's grids (never 0)
+  /// The leaf nodes' sample ranges (a quarter of the grid's memory): a box's stencil reads a
+  /// range per leaf node or row it covers whole (the octree's larger boxes cover hundreds of
+  /// nodes, its smaller ones mostly rows) instead of their samples. Measured on a graded
+  /// scene with a band 46 voxels wide, where the octree's boxes take 178k leaf nodes' samples
+  /// (4k of them whole): its octree phase 0.045 -> 0.022 s; bench/run's graded scene, halved:
+  /// the boundary phase 0.129 -> 0.102 s (its patches' bounds), 5 and 3 interleaved runs.
+  std::vector<LeafRanges> leafRanges_;
+  std::unordered_map<const LeafNode*, std::uint32_t> leafIndex_;  ///< of leafRanges_
 };
 
 /// Sphere level set. createLevelSetSphere ignores spheres below 1.5 voxels of radius (Nyquist);
@@ -1115,10 +1179,11 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
     stats->method = method;
     stats->estimatedVoxels = estimate;
     stats->activeVoxels = grid->activeVoxelCount();
-    stats->memoryBytes = grid->memUsage();
   }
   // The float product, as the band's values beyond it (see rebuildBand).
-  return std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize));
+  auto distance = std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize));
+  if (stats) stats->memoryBytes = distance->memoryBytes();
+  return distance;
 }
 
 std::shared_ptr<const FeatureSizeLattice> estimateFeatureSize(const CsgDomain<3>& domain,
