@@ -7,6 +7,8 @@ add_library(wellspaced_csg
   src/openvdb_module.cpp
   src/sharp_features.cpp)
 target_include_directories(wellspaced_csg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# sqrt without errno (never read) lets signedBounds' loops vectorize: the same values.
+set_source_files_properties(src/csg_tree.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_link_libraries(wellspaced_csg PUBLIC TBB::tbb PRIVATE ${CMAKE_DL_LIBS})
 
 # Beside libwellspaced_csg, where openVdbModuleSymbol looks for it. Its references to the csg

@@ -194,6 +194,32 @@ TYPED_TEST(CsgTest, PrimitivesHaveExactSignedDistance) {
   }
 }
 
+TYPED_TEST(CsgTest, SignedBoundsAreSignedBoundPointByPoint) {
+  // Random trees of every operator, batches of random points (and points on the primitives'
+  // faces, where the box distance switches branches): the same values to the bit.
+  constexpr int D = TypeParam::value;
+  constexpr int n = CsgDomain<D>::kBatch;
+  std::mt19937_64 rng(31 + D);
+  for (int t = 0; t < 200; ++t) {
+    const CsgDomain<D> dom(randomTree<D>(rng, 1 + t % 4));
+    for (int b = 0; b < 20; ++b) {
+      typename CsgDomain<D>::Batch x;
+      for (int i = 0; i < n; ++i) {
+        Vec<D> p = randomPoint<D>(rng, -1.2, 1.2);
+        if (i == 0 && dom.primitives().front()->op == CsgOp::Box) p[0] = dom.primitives().front()->box.lo[0];
+        for (int a = 0; a < D; ++a) x[std::size_t(a)][std::size_t(i)] = p[a];
+      }
+      std::array<double, n> values;
+      dom.signedBounds(x, values);
+      for (int i = 0; i < n; ++i) {
+        Vec<D> p;
+        for (int a = 0; a < D; ++a) p[a] = x[std::size_t(a)][std::size_t(i)];
+        ASSERT_EQ(values[std::size_t(i)], dom.signedBound(p)) << "tree " << t << " point " << i;
+      }
+    }
+  }
+}
+
 TYPED_TEST(CsgTest, MembershipMatchesBruteForce) {
   constexpr int D = TypeParam::value;
   std::mt19937_64 rng(23 + D);

@@ -137,6 +137,71 @@ Decided<kPrimitive> nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   return decided<kPrimitive>(0, -1);
 }
 
+/// primitiveDistance at a batch of points (CsgDomain::signedBounds), lane by lane the same
+/// operations.
+template <int D>
+void primitiveDistances(const CsgNode<D>& p, const typename CsgDomain<D>::Batch& x,
+                        std::array<double, CsgDomain<D>::kBatch>& out) {
+  constexpr int n = CsgDomain<D>::kBatch;
+  if (p.op == CsgOp::Sphere) {
+    for (int i = 0; i < n; ++i) {
+      double s = 0;
+      for (int a = 0; a < D; ++a) {
+        const double d = x[a][i] - p.center[a];
+        s += d * d;
+      }
+      out[i] = std::sqrt(s) - p.radius;
+    }
+    return;
+  }
+  assert(p.op == CsgOp::Box);
+  for (int i = 0; i < n; ++i) {
+    double outside = 0, inside = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < D; ++a) {
+      const double d = std::max(p.box.lo[a] - x[a][i], x[a][i] - p.box.hi[a]);
+      outside += d > 0 ? d * d : 0;
+      inside = std::max(inside, d);
+    }
+    out[i] = outside > 0 ? std::sqrt(outside) : std::min(inside, 0.0);
+  }
+}
+
+/// nodeValue<false> at a batch of points.
+template <int D>
+void nodeValues(const CsgNode<D>& node, const typename CsgDomain<D>::Batch& x,
+                std::array<double, CsgDomain<D>::kBatch>& out) {
+  constexpr int n = CsgDomain<D>::kBatch;
+  std::array<double, n> d;
+  switch (node.op) {
+    case CsgOp::Box:
+    case CsgOp::Sphere:
+      primitiveDistances(node, x, out);
+      return;
+    case CsgOp::Union:
+      out.fill(std::numeric_limits<double>::infinity());
+      for (const auto& c : node.children) {
+        nodeValues(c, x, d);
+        for (int i = 0; i < n; ++i) out[i] = d[i] < out[i] ? d[i] : out[i];
+      }
+      return;
+    case CsgOp::Intersection:
+      out.fill(-std::numeric_limits<double>::infinity());
+      for (const auto& c : node.children) {
+        nodeValues(c, x, d);
+        for (int i = 0; i < n; ++i) out[i] = d[i] > out[i] ? d[i] : out[i];
+      }
+      return;
+    case CsgOp::Difference:
+      nodeValues(node.children.front(), x, out);
+      for (std::size_t c = 1; c < node.children.size(); ++c) {
+        nodeValues(node.children[c], x, d);
+        for (int i = 0; i < n; ++i) out[i] = -d[i] > out[i] ? -d[i] : out[i];
+      }
+      return;
+  }
+  out.fill(0);
+}
+
 }  // namespace
 
 template <int D>
@@ -154,6 +219,11 @@ CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
 template <int D>
 double CsgDomain<D>::signedBound(const Vec<D>& x) const {
   return nodeValue<false>(root_, x).value;
+}
+
+template <int D>
+void CsgDomain<D>::signedBounds(const Batch& x, std::array<double, kBatch>& out) const {
+  nodeValues(root_, x, out);
 }
 
 template <int D>

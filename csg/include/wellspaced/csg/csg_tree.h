@@ -3,6 +3,8 @@
 ///        exact membership and a conservative signed distance.
 #pragma once
 
+#include <array>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +46,16 @@ class CsgDomain {
   /// Conservative signed distance: negative inside, positive outside, 0 on the boundary;
   /// |signedBound(x)| <= dist(x, boundary) and signedBound is 1-Lipschitz.
   double signedBound(const Vec<D>& x) const;
+  /// Points signedBounds takes at a time.
+  static constexpr int kBatch = 8;
+  /// Coordinates of kBatch points: x[a][i] is coordinate a of point i.
+  using Batch = std::array<std::array<double, kBatch>, D>;
+  /// @brief signedBound at kBatch points, the same values (the same operations, lane by lane),
+  /// in loops the compiler vectorizes: the analytic band evaluates it at every voxel of its
+  /// blocks.
+  /// @param[in] x the points' coordinates
+  /// @param[out] out out[i] = signedBound(point i)
+  void signedBounds(const Batch& x, std::array<double, kBatch>& out) const;
   /// The primitive (its primitiveId) whose signed distance signedBound(x) passes through the
   /// min/max expression: near the boundary, the primitive whose surface bounds the domain there.
   int decidingPrimitive(const Vec<D>& x) const;
