@@ -447,10 +447,16 @@ void checkOverBox(uint64_t seed) {
           ++boxes;
           pruned += over.field != c.field.get();
         }
+        std::vector<Vec<D>> xs;
         for (int i = 0; i < 40 + (1 << D); ++i) {
           const Vec<D> x = i < (1 << D) ? corner(box, i) : randIn(rng, box);
           ASSERT_EQ(over.field->value(x), c.field->value(x)) << c.name << " D=" << D;
+          xs.push_back(x);
         }
+        // values(), as the filter draws a leaf's candidates: the same, point by point.
+        std::vector<double> values(xs.size());
+        over.field->values(xs.data(), xs.size(), values.data());
+        for (std::size_t i = 0; i < xs.size(); ++i) ASSERT_EQ(values[i], c.field->value(xs[i])) << c.name << " D=" << D;
       }
     }
   }

@@ -788,7 +788,7 @@ TEST(Voxelize, ConcurrentReadsAgree) {
 
 // Queries in a row from one block of voxels read a dense copy of it (a window); scattered ones
 // read the tree. Both must give the same samples, also across the grid's leaf nodes.
-TEST(Voxelize, ClusteredAndScatteredReadsAgree) {
+TEST(Voxelize, ClusteredScatteredAndBatchedReadsAgree) {
   const auto grid = unitBoxMinusSphereGrid(v3(0.5, 0.5, 1), 0.3, 0.02);
   std::vector<V3> pts = uniformPoints(11, 30000, -0.1, 1.1);
   // Points on the faces between leaf nodes (every 8 voxels): their samples straddle two.
@@ -808,6 +808,13 @@ TEST(Voxelize, ClusteredAndScatteredReadsAgree) {
   std::vector<double> clustered(pts.size());
   for (const size_t i : order) clustered[i] = grid->distance(pts[i]);
   EXPECT_EQ(clustered, scattered);
+  // distances() of the points in clustered order, in runs of 1 to 27 (a leaf's candidates).
+  std::vector<V3> inOrder(pts.size());
+  for (size_t i = 0; i < order.size(); ++i) inOrder[i] = pts[order[i]];
+  std::vector<double> batched(pts.size());
+  for (size_t first = 0, run = 1; first < pts.size(); first += run, run = run % 27 + 1)
+    grid->distances(inOrder.data() + first, std::min(run, pts.size() - first), batched.data() + first);
+  for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(batched[i], scattered[order[i]]) << "point " << order[i];
   int inBand = 0;
   for (const double d : scattered) inBand += d < grid->reach();
   EXPECT_GT(inBand, 3000);

@@ -136,9 +136,13 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     for (std::size_t i = 0; i < leaves.size(); ++i) leafIndex_.emplace(leaves[i], std::uint32_t(i));
   }
 
-  double distance(const Vec<3>& x) const override {
-    const double d = std::abs(signedDistance(x));
-    return d < reach_ ? d : reach_;
+  double distance(const Vec<3>& x) const override { return clamped(signedDistance(x, threadCache())); }
+
+  /// distance() at n points, the thread's cache found once (a call of __tls_get_addr in a
+  /// loaded module).
+  void distances(const Vec<3>* x, std::size_t n, double* out) const override {
+    ThreadCache& cache = threadCache();
+    for (std::size_t i = 0; i < n; ++i) out[i] = clamped(signedDistance(x[i], cache));
   }
 
   double reach() const override { return reach_; }
@@ -219,7 +223,19 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// took 8 accessor lookups. Measured on bench/run's graded scene with sizes halved (8.5M
   /// samples), 5 interleaved runs: the filter's drawing 0.956 -> 0.907 thread seconds. Either
   /// way the same values (getValue's) and the same interpolation as BoxSampler::sample.
-  double signedDistance(const Vec<3>& x) const {
+  double signedDistance(const Vec<3>& x) const { return signedDistance(x, threadCache()); }
+
+ private:
+  class ThreadCache;
+
+  /// |signed distance| clamped to the reach.
+  double clamped(double signedDistance) const {
+    const double d = std::abs(signedDistance);
+    return d < reach_ ? d : reach_;
+  }
+
+  /// signedDistance(x) through the calling thread's cache.
+  double signedDistance(const Vec<3>& x, ThreadCache& cache) const {
     const openvdb::Vec3d ijk(x[0] * invVoxel_, x[1] * invVoxel_, x[2] * invVoxel_);
     // Far away (or NaN): such points are outside.
     if (!(std::abs(ijk[0]) < kFar && std::abs(ijk[1]) < kFar && std::abs(ijk[2]) < kFar))
@@ -228,7 +244,6 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     // a dozen instructions.
     const auto floorOf = [](double t) { return int(t) - int(t < double(int(t))); };
     const openvdb::Coord base(floorOf(ijk[0]), floorOf(ijk[1]), floorOf(ijk[2]));
-    ThreadCache& cache = threadCache();
     // The 8 voxels from base up (one place where they are interpolated: two made the
     // interpolation a call).
     const float* v;

@@ -425,6 +425,12 @@ class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingFiel
     if (!distance_) unbound();
     return std::min(distance_->distance(x), reach_);
   }
+  /// value() at n points: the distances in one call.
+  void values(const Vec<D>* x, std::size_t n, double* out) const override {
+    if (!distance_) unbound();
+    distance_->distances(x, n, out);
+    for (std::size_t i = 0; i < n; ++i) out[i] = std::max(grading_ * std::min(out[i], reach_), size_);
+  }
   /// Before bindBoundary nothing is known about the distance: [0, infinity).
   void distBounds(const AABB<D>& box, double& lo, double& hi) const {
     if (!distance_) {

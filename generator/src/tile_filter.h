@@ -172,6 +172,10 @@ struct FilterScratch {
   int bucketBits = 1;                   ///< the priority's top bits the counting sort uses
   std::vector<std::uint32_t> bucketStart;
   std::vector<Vec<D>> corners;          ///< of a leaf's stratified cells, plus half a hash unit
+  std::vector<Vec<D>> leafPoints;         ///< a leaf's candidates inside the domain...
+  std::vector<int> leafCells;             ///< ...their cells...
+  std::vector<std::uint64_t> leafHashes;  ///< ...their hashes...
+  std::vector<double> leafValues;         ///< ...and (a graded leaf) their values of the leaf's field
   std::vector<SpacedPoint<D>> halo;     ///< neighbour and fixed seeds that can conflict
   std::vector<SpacedPoint<D>> accepted; ///< the tile's seeds by region (see TileSeeds), then kept
   std::array<std::uint32_t, kTileRegions<D> + 1> acceptedRegions{};  ///< TileSeeds::regionStart of accepted
@@ -560,6 +564,10 @@ class TileFilter {
     scratch.bucketStart.assign((std::size_t{1} << scratch.bucketBits) + 1, 0);
     std::uint32_t* count = scratch.bucketStart.data() + 1;
     scratch.corners.resize(std::size_t(cellsPerLeaf_));
+    scratch.leafPoints.resize(std::size_t(cellsPerLeaf_));
+    scratch.leafCells.resize(std::size_t(cellsPerLeaf_));
+    scratch.leafHashes.resize(std::size_t(cellsPerLeaf_));
+    scratch.leafValues.resize(std::size_t(cellsPerLeaf_));
     std::size_t n = 0;
     std::uint64_t drawnCells = 0;
     const auto& leaves = tree.leaves();
@@ -597,22 +605,14 @@ class TileFilter {
       const std::size_t first = n;
       const std::uint32_t firstCell = lattice ? leafCell(*lattice, leaf, scratch.cells) : 0;
       double gLo = leafG, gHi = leafG;
-      for (int j = 0; j < cells; ++j) {
-        // One hash: the D coordinates in the cell (kBitsPerAxis bits each) and the priority
-        // (the top kPriorityBits).
-        const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
-        // Written in place (kept only if inside): a copy would reload x whole from its
-        // coordinates' separate stores, a stalled store forwarding (measured: a tenth of drawing).
-        Vec<D>& x = scratch.drawn[n].x;
+      // One hash per cell: the D coordinates in the cell (kBitsPerAxis bits each) and the
+      // priority (the top kPriorityBits).
+      const auto positionAt = [&](int j, std::uint64_t h, Vec<D>& x) {
         for (int k = 0; k < D; ++k)
           x[k] = scratch.corners[j][k] + unit[k] * double(std::int64_t((h >> (kBitsPerAxis * k)) & kAxisMask));
-        if (!leaf.inside && !domain_.contains(x)) continue;
-        double gx = leafG;
-        if (leafG == 0) {
-          gx = scale_ * leafField->value(x);
-          gLo = n == first ? gx : std::min(gLo, gx);
-          gHi = std::max(gHi, gx);
-        }
+      };
+      // Candidate n, of cell j, at scratch.drawn[n].x already.
+      const auto keep = [&](int j, std::uint64_t h, double gx) {
         std::uint32_t priority = std::uint32_t(h >> (64 - kPriorityBits));
         if (order > 0) {
           const double u = double(priority) / double(1u << kPriorityBits);
@@ -624,10 +624,44 @@ class TileFilter {
         if (lattice) {
           const std::uint32_t cell = firstCell + scratch.latticeOffsets[std::size_t(j)];
           scratch.cellOf[n] = cell;
-          scratch.cells.place(cell, x, std::uint32_t(n));
+          scratch.cells.place(cell, scratch.drawn[n].x, std::uint32_t(n));
         }
         ++count[priority >> shift];
         ++n;
+      };
+      if (leafG != 0) {
+        for (int j = 0; j < cells; ++j) {
+          const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
+          // Written in place (kept only if inside): a copy would reload x whole from its
+          // coordinates' separate stores, a stalled store forwarding (measured: a tenth of
+          // drawing).
+          positionAt(j, h, scratch.drawn[n].x);
+          if (!leaf.inside && !domain_.contains(scratch.drawn[n].x)) continue;
+          keep(j, h, leafG);
+        }
+      } else {
+        // A graded leaf: its candidates inside the domain, then their g in one values() call
+        // (measured on bench/run's graded scene with sizes halved, 8 interleaved runs: drawing
+        // 0.829 -> 0.757 thread seconds, the process 1.239 -> 1.206 s, against a value() call
+        // per candidate; leaves of one g keep the single pass: two passes made the 10^6 cube's
+        // drawing 15% slower).
+        std::size_t inside = 0;
+        for (int j = 0; j < cells; ++j) {
+          const std::uint64_t h = mix64(leafHash + std::uint64_t(j));
+          Vec<D>& x = scratch.leafPoints[inside];
+          positionAt(j, h, x);
+          if (!leaf.inside && !domain_.contains(x)) continue;
+          scratch.leafCells[inside] = j;
+          scratch.leafHashes[inside++] = h;
+        }
+        leafField->values(scratch.leafPoints.data(), inside, scratch.leafValues.data());
+        for (std::size_t i = 0; i < inside; ++i) {
+          const double gx = scale_ * scratch.leafValues[i];
+          gLo = n == first ? gx : std::min(gLo, gx);
+          gHi = std::max(gHi, gx);
+          scratch.drawn[n].x = scratch.leafPoints[i];
+          keep(scratch.leafCells[i], scratch.leafHashes[i], gx);
+        }
       }
       // Only the seed grid's selection inserts candidates; the others' grid holds the halo alone.
       if (n > first && !lattice && !strikeSelection_) scratch.seeds.announce(box, gLo, gHi, n - first);

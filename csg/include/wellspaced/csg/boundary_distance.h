@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "wellspaced/csg/vec.h"
 
@@ -20,6 +21,10 @@ class BoundaryDistance {
   /// more than the true distance, so bounds over boxes stay sound.
   /// Thread-safe.
   virtual double distance(const Vec<D>& x) const = 0;
+  /// distance() at n points, to the bit: out[i] = distance(x[i]). The default calls distance().
+  virtual void distances(const Vec<D>* x, std::size_t n, double* out) const {
+    for (std::size_t i = 0; i < n; ++i) out[i] = distance(x[i]);
+  }
   /// Band half-width in length units: distances at or beyond it read as reach().
   virtual double reach() const = 0;
   /// @brief Sound bounds lo <= distance(x) <= hi over the closed box, up to the rounding of

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <limits>
 #include <memory>
 #include <string>
@@ -41,6 +42,12 @@ class SpacingField {
 
   /// The spacing at x (length units, > 0).
   virtual double value(const Vec<D>& x) const = 0;
+  /// @brief value() at n points, to the bit: out[i] = value(x[i]). The default calls value();
+  /// a term can do the points in one pass (the filter draws a leaf's candidates at a time).
+  /// @param[in] x n points; @param[out] out n values
+  virtual void values(const Vec<D>* x, std::size_t n, double* out) const {
+    for (std::size_t i = 0; i < n; ++i) out[i] = value(x[i]);
+  }
   /// Sound bounds of value() over the closed box: lo <= value(x) <= hi for every x in box.
   virtual Interval bounds(const AABB<D>& box) const = 0;
   /// @brief bounds(box), and the part of the formula that decides value() over the closed box:
