@@ -381,13 +381,17 @@ class TileFilter {
         [&](std::uint32_t i) { scratch.cells.strikeOut(scratch.drawn[i], scratch.drawn.data()); });
   }
 
-  /// @brief A tile where g varies (or of one g over leaves of several levels): the halo's seeds
-  /// in the seed grid, the tile's candidates in buckets by class of g (scratch.buckets). Each
-  /// accepted seed strikes out the candidates it conflicts with, and a candidate still live when
-  /// its turn comes is accepted unless it conflicts with a halo seed. Measured on bench/run's
-  /// graded scene, 6 interleaved runs: the selection's thread seconds 0.30 -> 0.20 (the
-  /// buckets' layout adds 0.075 to drawing), the filter 0.372-0.386 -> 0.356-0.368 s; striking
-  /// out with the halo's seeds too made the halo 0.05 -> 0.11 thread seconds.
+  /// @brief A tile where g varies (or of one g over leaves of several levels): the tile's
+  /// candidates in buckets by class of g (scratch.buckets). The halo's seeds (ids with
+  /// kHaloStriker) and then each accepted seed strike out the candidates they conflict with, and
+  /// a candidate still live when its turn comes is accepted. Measured on bench/run's graded
+  /// scene, 6 interleaved runs: the selection's thread seconds 0.30 -> 0.20 (the buckets' layout
+  /// adds 0.075 to drawing), the filter 0.372-0.386 -> 0.356-0.368 s. The halo's strikes,
+  /// instead of a query of a seed grid of the halo by each live candidate, also tell the gap
+  /// filling which candidates have one blocker among all seeds (fillGaps): on the graded scene
+  /// with sizes halved, 6 interleaved runs, thread seconds halo 0.057 -> 0.147, selection
+  /// 0.495 -> 0.353, gap filling 0.431 -> 0.288; the process 1.189 -> 1.086 s. The halo's
+  /// seeds are also laid out in the seed grid, for the gap filling's points.
   template <class SeedsOf>
   void filterGraded(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
@@ -397,12 +401,11 @@ class TileFilter {
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
         [&] { buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
         [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
-        [&](const std::vector<SpacedPoint<D>>& halo) { scratch.seeds.layOutWith(halo); },
-        [&](std::uint32_t slot) {
-          if (buckets.strikesAt(slot) != 0) return false;
-          const SpacedPoint<D> c = buckets.at(slot);
-          return !scratch.seeds.conflicts(c.x, c.g);
+        [&](const std::vector<SpacedPoint<D>>& halo) {
+          scratch.seeds.layOutWith(halo);
+          for (std::uint32_t i = 0; i < halo.size(); ++i) buckets.strikeOut(halo[i], kHaloStriker | i);
         },
+        [&](std::uint32_t slot) { return buckets.strikesAt(slot) == 0; },
         [&](std::uint32_t slot) {
           scratch.chosen[slot] = 1;
           buckets.strikeOut(scratch.accepted.back(), std::uint32_t(scratch.accepted.size() - 1));
@@ -430,8 +433,8 @@ class TileFilter {
   /// is maximal only among the candidates: a gap (a point no seed conflicts with) can remain where
   /// every candidate near it fell in some seed's disk, and its Delaunay tets have a circumradius
   /// near g and an edge near the smaller g around (bench/run's graded scene: radius-edge p99
-  /// 1.066, max 1.35-1.39). Each candidate x, in priority order, that exactly one of the
-  /// selection's seeds conflicts with, or none of them and one halo seed, and that lies no
+  /// 1.066, max 1.35-1.39). Each candidate x, in priority order, that exactly one seed
+  /// conflicts with (of the selection's and the halo's together), and that lies no
   /// deeper in that seed q's disk than kGapDepth of the conflict distance min(g(x), g(q)), is
   /// pushed along q -> x to just beyond that distance; the point is a seed if it lies in the
   /// tile and the domain and no seed (the gap filling's too) conflicts with it at its own g.
@@ -445,9 +448,11 @@ class TileFilter {
   /// 1 / (1 - alpha_g): an empty ball of radius R < g(c) (its centre c conflicts with a vertex
   /// of larger g) whose other vertices lie at R where g is alpha_g R smaller; the worst tets
   /// left are of that kind (R 0.0179, edge 0.0132, g 0.018 at the centre, alpha_g 0.3).
-  /// Either selection counts the blockers among the selection's seeds (the buckets' strikes, or
-  /// for filterBySeedGrid their grid, ownSeeds) and, with none, among the halo's, before any
-  /// gap's seed.
+  /// Either selection counts the blockers among the halo's seeds and the selection's (the
+  /// buckets' strikes, or for filterBySeedGrid its seed grid, which holds both), before any
+  /// gap's seed. (Counting the halo's only where no seed of the selection conflicts, as before, pushed
+  /// 1.13 of the 2.61 million candidates pushed on the graded scene with sizes halved: one
+  /// blocker of the selection and some of the halo. They gave 2154 of its 123,433 gap seeds.)
   /// @param gLow, gTop bounds of g over the tile
   /// @return the seeds added (appended to scratch.accepted)
   std::uint64_t fillGaps(const AABB<D>& tileBox, double gLow, double gTop, FilterScratch<D>& scratch) const {
@@ -459,14 +464,14 @@ class TileFilter {
     scratch.ownSeeds.layOut();
     for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
     if (!strikeSelection_) {
-      // The blockers counted before any gap's seed goes into ownSeeds.
+      // The blockers, the halo's and the selection's, counted before any gap's seed goes into
+      // ownSeeds.
       scratch.blockers.resize(scratch.drawn.size());
       for (const std::uint32_t i : scratch.order) {
         if (scratch.chosen[i]) continue;
         auto& [count, only] = scratch.blockers[i];
         const SpacedPoint<D>& x = scratch.drawn[i];
-        count = scratch.ownSeeds.countConflicts(x.x, x.g, only);
-        if (count == 0) count = scratch.seeds.countConflicts(x.x, x.g, only);
+        count = scratch.seeds.countConflicts(x.x, x.g, only);
       }
     }
     const double slope = scale_ * field_.lipschitz(tileBox);
@@ -478,26 +483,21 @@ class TileFilter {
             return !scratch.chosen[i] && scratch.blockers[i].first == 1;  // blockers are counted for the others
           });
     const CandidateBuckets<D>& buckets = scratch.buckets;
-    // The candidates struck at most once and not chosen, in order, gathered without a branch
-    // (about one in five; the branch's misses cost more than the gathering).
+    // The candidates struck once and not chosen (a candidate never struck was chosen), in
+    // order, gathered without a branch (the branch's misses cost more than the gathering).
     scratch.pushable.resize(scratch.order.size());
     std::size_t pushable = 0;
     for (const std::uint32_t slot : scratch.order) {
       scratch.pushable[pushable] = slot;
-      pushable += (buckets.strikesAt(slot) < 2) & !scratch.chosen[slot];
+      pushable += (buckets.strikesAt(slot) == 1) & !scratch.chosen[slot];
     }
     scratch.pushable.resize(pushable);
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot, SpacedPoint<D>& only) {
-          // The buckets' strikes count the selection's seeds (at most one here); with none, the
-          // halo's in the seed grid.
-          if (buckets.strikesAt(slot) == 1) {
-            only = scratch.accepted[buckets.strikerAt(slot)];
-            return true;
-          }
-          const SpacedPoint<D> c = buckets.at(slot);
-          return scratch.seeds.countConflicts(c.x, c.g, only) == 1;
+          const std::uint32_t striker = buckets.strikerAt(slot);
+          only = striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
+          return true;
         });
   }
 
@@ -769,6 +769,9 @@ class TileFilter {
     return mortonEncode<D>(c);
   }
 
+  /// The strikers' ids of the halo's seeds (filterGraded): their index in scratch.halo with
+  /// this bit; the selection's seeds strike with their index in scratch.accepted.
+  static constexpr std::uint32_t kHaloStriker = std::uint32_t{1} << 31;
   static constexpr int kPriorityBits = 16;
   /// @brief Where g varies over a tile its candidates go mostly by decreasing g: the priority key
   /// is u + kSpacingOrder log2(gTop / g), u uniform in [0, 1), so a candidate precedes all those
