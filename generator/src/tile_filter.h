@@ -514,8 +514,10 @@ class TileFilter {
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
                              const SoleBlocker& soleBlocker) const {
+    // The tile's own seeds first: most points that conflict do so with them (the candidates
+    // with a blocker in the halo and one in the tile are not pushed).
     const auto conflicts = [&](const Vec<D>& y, double gy) {
-      return scratch.seeds.conflicts(y, gy) || scratch.ownSeeds.conflicts(y, gy);
+      return scratch.ownSeeds.conflicts(y, gy) || scratch.seeds.conflicts(y, gy);
     };
     std::uint64_t added = 0;
     for (const std::uint32_t id : ids) {
