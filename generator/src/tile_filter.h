@@ -264,7 +264,8 @@ class TileFilter {
     const std::optional<Lattice> lattice = strikeSelection_ && constantG > 0
                                                ? latticeOf(tile, tree, tc, tileBox, constantG, scratch)
                                                : std::nullopt;
-    if (!lattice) scratch.seeds.reset(gTop);  // a lattice tile needs no seed grid
+    // The reference selection's seed grid (the strike-out's, of the halo, is the gap filling's).
+    if (!strikeSelection_) scratch.seeds.reset(gTop);
     work.cells = drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     work.lattice = lattice.has_value();
@@ -390,8 +391,7 @@ class TileFilter {
   /// instead of a query of a seed grid of the halo by each live candidate, also tell the gap
   /// filling which candidates have one blocker among all seeds (fillGaps): on the graded scene
   /// with sizes halved, 6 interleaved runs, thread seconds halo 0.057 -> 0.147, selection
-  /// 0.495 -> 0.353, gap filling 0.431 -> 0.288; the process 1.189 -> 1.086 s. The halo's
-  /// seeds are also laid out in the seed grid, for the gap filling's points.
+  /// 0.495 -> 0.353, gap filling 0.431 -> 0.288; the process 1.189 -> 1.086 s.
   template <class SeedsOf>
   void filterGraded(const Tile& tile, const AABB<D>& tileBox, double haloWidth, const SeedsOf& seedsOf,
                     FilterScratch<D>& scratch, TileWork& work, std::chrono::steady_clock::time_point t0) const {
@@ -402,7 +402,6 @@ class TileFilter {
         [&] { buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
         [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](const std::vector<SpacedPoint<D>>& halo) {
-          scratch.seeds.layOutWith(halo);
           for (std::uint32_t i = 0; i < halo.size(); ++i) buckets.strikeOut(halo[i], kHaloStriker | i);
         },
         [&](std::uint32_t slot) { return buckets.strikesAt(slot) == 0; },
@@ -458,7 +457,12 @@ class TileFilter {
   std::uint64_t fillGaps(const AABB<D>& tileBox, double gLow, double gTop, FilterScratch<D>& scratch) const {
     // ownSeeds: the selection's seeds, then the gaps' (announced a hair below the tile's lower
     // bound of g, for a value rounded below its bound: a seed of a class not announced would be
-    // refused). scratch.seeds keeps the halo's (and, for filterBySeedGrid, the selection's).
+    // refused). scratch.seeds: the halo's, laid out here after a strike-out (filterBySeedGrid's
+    // holds the halo's and its selection's already).
+    if (strikeSelection_) {
+      scratch.seeds.reset(gTop);
+      scratch.seeds.layOutWith(scratch.halo);
+    }
     scratch.ownSeeds.reset(gTop);
     scratch.ownSeeds.announce(tileBox, gLow * (1 - 1e-9), gTop, scratch.accepted.size());
     scratch.ownSeeds.layOut();
@@ -665,8 +669,8 @@ class TileFilter {
           keep(scratch.leafCells[i], scratch.leafHashes[i], gx);
         }
       }
-      // Only the seed grid's selection inserts candidates; the others' grid holds the halo alone.
-      if (n > first && !lattice && !strikeSelection_) scratch.seeds.announce(box, gLo, gHi, n - first);
+      // The reference selection inserts candidates in its grid: announce them.
+      if (n > first && !strikeSelection_) scratch.seeds.announce(box, gLo, gHi, n - first);
     }
     scratch.drawn.resize(n);
     scratch.priority.resize(n);
