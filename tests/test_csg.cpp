@@ -204,18 +204,12 @@ TYPED_TEST(CsgTest, SignedBoundsAreSignedBoundPointByPoint) {
     const CsgDomain<D> dom(randomTree<D>(rng, 1 + t % 4));
     for (int b = 0; b < 20; ++b) {
       typename CsgDomain<D>::Batch x;
-      for (int i = 0; i < n; ++i) {
-        Vec<D> p = randomPoint<D>(rng, -1.2, 1.2);
-        if (i == 0 && dom.primitives().front()->op == CsgOp::Box) p[0] = dom.primitives().front()->box.lo[0];
-        for (int a = 0; a < D; ++a) x[std::size_t(a)][std::size_t(i)] = p[a];
-      }
+      for (Vec<D>& p : x) p = randomPoint<D>(rng, -1.2, 1.2);
+      if (dom.primitives().front()->op == CsgOp::Box) x[0][0] = dom.primitives().front()->box.lo[0];
       std::array<double, n> values;
       dom.signedBounds(x, values);
-      for (int i = 0; i < n; ++i) {
-        Vec<D> p;
-        for (int a = 0; a < D; ++a) p[a] = x[std::size_t(a)][std::size_t(i)];
-        ASSERT_EQ(values[std::size_t(i)], dom.signedBound(p)) << "tree " << t << " point " << i;
-      }
+      for (int i = 0; i < n; ++i)
+        ASSERT_EQ(values[std::size_t(i)], dom.signedBound(x[std::size_t(i)])) << "tree " << t << " point " << i;
     }
   }
 }

@@ -137,33 +137,11 @@ Decided<kPrimitive> nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   return decided<kPrimitive>(0, -1);
 }
 
-/// primitiveDistance at a batch of points (CsgDomain::signedBounds), lane by lane the same
-/// operations.
+/// primitiveDistance at a batch of points (CsgDomain::signedBounds).
 template <int D>
 void primitiveDistances(const CsgNode<D>& p, const typename CsgDomain<D>::Batch& x,
                         std::array<double, CsgDomain<D>::kBatch>& out) {
-  constexpr int n = CsgDomain<D>::kBatch;
-  if (p.op == CsgOp::Sphere) {
-    for (int i = 0; i < n; ++i) {
-      double s = 0;
-      for (int a = 0; a < D; ++a) {
-        const double d = x[a][i] - p.center[a];
-        s += d * d;
-      }
-      out[i] = std::sqrt(s) - p.radius;
-    }
-    return;
-  }
-  assert(p.op == CsgOp::Box);
-  for (int i = 0; i < n; ++i) {
-    double outside = 0, inside = -std::numeric_limits<double>::infinity();
-    for (int a = 0; a < D; ++a) {
-      const double d = std::max(p.box.lo[a] - x[a][i], x[a][i] - p.box.hi[a]);
-      outside += d > 0 ? d * d : 0;
-      inside = std::max(inside, d);
-    }
-    out[i] = outside > 0 ? std::sqrt(outside) : std::min(inside, 0.0);
-  }
+  for (int i = 0; i < CsgDomain<D>::kBatch; ++i) out[i] = primitiveDistance(p, x[i]);
 }
 
 /// nodeValue<false> at a batch of points.

@@ -1013,11 +1013,10 @@ FloatGrid::Ptr analyticBand(const CsgDomain<3>& domain, double h, float interior
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
       auto leaf = std::make_unique<Leaf>(blocks[b], outside);
       bool any = false;
-      for (int k = 0; k < kLeafSide; ++k) x[2][std::size_t(k)] = (blocks[b][2] + k) * h;
       for (int i = 0; i < kLeafSide; ++i)
         for (int j = 0; j < kLeafSide; ++j) {
-          x[0].fill((blocks[b][0] + i) * h);
-          x[1].fill((blocks[b][1] + j) * h);
+          for (int k = 0; k < kLeafSide; ++k)
+            x[std::size_t(k)] = Vec<3>{{(blocks[b][0] + i) * h, (blocks[b][1] + j) * h, (blocks[b][2] + k) * h}};
           domain.signedBounds(x, f);
           for (int k = 0; k < kLeafSide; ++k) {
             const openvdb::Index offset = openvdb::Index((i * kLeafSide + j) * kLeafSide + k);

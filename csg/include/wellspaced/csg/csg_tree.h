@@ -4,7 +4,6 @@
 #pragma once
 
 #include <array>
-
 #include <memory>
 #include <string>
 #include <vector>
@@ -48,13 +47,11 @@ class CsgDomain {
   double signedBound(const Vec<D>& x) const;
   /// Points signedBounds takes at a time.
   static constexpr int kBatch = 8;
-  /// Coordinates of kBatch points: x[a][i] is coordinate a of point i.
-  using Batch = std::array<std::array<double, kBatch>, D>;
-  /// @brief signedBound at kBatch points, the same values (the same operations, lane by lane),
-  /// in loops the compiler vectorizes: the analytic band evaluates it at every voxel of its
-  /// blocks.
-  /// @param[in] x the points' coordinates
-  /// @param[out] out out[i] = signedBound(point i)
+  using Batch = std::array<Vec<D>, kBatch>;
+  /// @brief signedBound at kBatch points, the same values: the expression's tree is walked once
+  /// for them all (the analytic band evaluates it at every voxel of its blocks, a row at a time).
+  /// @param[in] x the points
+  /// @param[out] out out[i] = signedBound(x[i])
   void signedBounds(const Batch& x, std::array<double, kBatch>& out) const;
   /// The primitive (its primitiveId) whose signed distance signedBound(x) passes through the
   /// min/max expression: near the boundary, the primitive whose surface bounds the domain there.
