@@ -671,6 +671,16 @@ TEST(Voxelize, BoundsOverBoxesHoldTheSampledDistances) {
   }
 }
 
+/// The unit box minus a sphere, voxelized with this band.
+std::shared_ptr<const BoundaryDistance<3>> unitBoxMinusSphereGrid(const V3& centre, double radius, double voxelSize,
+                                                                  double bandWidth = 0.1) {
+  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(centre, radius)}));
+  VoxelizeOptions o;
+  o.voxelSize = voxelSize;
+  o.bandWidth = bandWidth;
+  return voxelizeDomain(dom, o);
+}
+
 TEST(Voxelize, BoundsOverBoxesAreTheirStencilsSampleRange) {
   // Boxes of 4 to 60 voxels a side at random offsets (across leaf nodes of 8^3 voxels, whole, in rows
   // and in parts): the bounds are those of the least and the largest |sample| of the stencil
@@ -679,11 +689,7 @@ TEST(Voxelize, BoundsOverBoxesAreTheirStencilsSampleRange) {
   std::mt19937_64 rng(89);
   std::uniform_real_distribution<double> u(0, 1);
   const double voxel = 0.02;
-  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(v3(0.5, 0.5, 1), 0.3)}));
-  VoxelizeOptions o;
-  o.voxelSize = voxel;
-  o.bandWidth = 20 * voxel;
-  const auto grid = voxelizeDomain(dom, o);
+  const auto grid = unitBoxMinusSphereGrid(v3(0.5, 0.5, 1), 0.3, voxel, 20 * voxel);
   for (int t = 0; t < 200; ++t) {
     const double side = voxel * (4.5 + 35 * u(rng));  // within kMostLeafNodes
     const V3 c = v3(-0.1 + 1.1 * u(rng), -0.1 + 1.1 * u(rng), -0.1 + 1.1 * u(rng));
@@ -759,15 +765,6 @@ std::vector<V3> uniformPoints(std::uint64_t seed, int n, double lo, double hi) {
   std::vector<V3> pts;
   for (int i = 0; i < n; ++i) pts.push_back(v3(u(rng), u(rng), u(rng)));
   return pts;
-}
-
-/// The unit box minus a sphere, voxelized with a band of 0.1.
-std::shared_ptr<const BoundaryDistance<3>> unitBoxMinusSphereGrid(const V3& centre, double radius, double voxelSize) {
-  const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 1, 1)), sphere(centre, radius)}));
-  VoxelizeOptions o;
-  o.voxelSize = voxelSize;
-  o.bandWidth = 0.1;
-  return voxelizeDomain(dom, o);
 }
 
 TEST(Voxelize, ConcurrentReadsAgree) {

@@ -127,7 +127,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
         const float* values = leaves[i]->buffer().data();
         LeafRanges& ranges = leafRanges_[i];
         for (int row = 0; row < kRows; ++row) {
-          for (int l = 0; l < kDim; ++l) ranges.row[row].take(values[row * kDim + l]);
+          ranges.row[row] = rangeOf(values + row * kDim, 0, kDim - 1);
           ranges.whole.take(ranges.row[row]);
         }
       }
