@@ -335,10 +335,7 @@ class GradedDistance : public Base {
  public:
   GradedDistance(double size, double grading) : size_(size), grading_(grading) {}
 
-  double value(const Vec<D>& x) const override {
-    const double v = grading_ * self().dist(x);
-    return std::max(v, size_);
-  }
+  double value(const Vec<D>& x) const override { return ofDistance(self().dist(x)); }
   Interval bounds(const AABB<D>& box) const override {
     double lo, hi;
     self().distBounds(box, lo, hi);
@@ -353,6 +350,8 @@ class GradedDistance : public Base {
 
  protected:
   const Derived& self() const { return static_cast<const Derived&>(*this); }
+  /// The value at a point at distance d.
+  double ofDistance(double d) const { return std::max(grading_ * d, size_); }
   double size_, grading_;
 };
 
@@ -429,7 +428,7 @@ class BoundaryNode final : public GradedDistance<D, BoundaryNode<D>, SpacingFiel
   void values(const Vec<D>* x, std::size_t n, double* out) const override {
     if (!distance_) unbound();
     distance_->distances(x, n, out);
-    for (std::size_t i = 0; i < n; ++i) out[i] = std::max(grading_ * std::min(out[i], reach_), size_);
+    for (std::size_t i = 0; i < n; ++i) out[i] = this->ofDistance(std::min(out[i], reach_));
   }
   /// Before bindBoundary nothing is known about the distance: [0, infinity).
   void distBounds(const AABB<D>& box, double& lo, double& hi) const {
