@@ -186,7 +186,7 @@ struct FilterScratch {
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
   std::vector<std::uint8_t> chosen;           ///< graded tiles: whether the candidate of this id (selectGreedily) was accepted
   std::vector<std::uint32_t> pushable;        ///< the gap filling's candidates (TileFilter::fillGaps)
-  std::vector<std::pair<int, SpacedPoint<D>>> blockers;  ///< filterBySeedGrid's gaps: per candidate, its blockers
+  std::vector<SpacedPoint<D>> blockers;  ///< filterBySeedGrid's gaps: per candidate with one blocker, that seed
   TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds and the gaps'
   CandidateLattice<D> cells;                  ///< the tile's candidates by cell
   CandidateBuckets<D> buckets;                ///< graded tiles: the candidates by class of g and bucket
@@ -467,25 +467,21 @@ class TileFilter {
     scratch.ownSeeds.announce(tileBox, gLow * (1 - 1e-9), gTop, scratch.accepted.size());
     scratch.ownSeeds.layOut();
     for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
-    if (!strikeSelection_) {
-      // The blockers, the halo's and the selection's, counted before any gap's seed goes into
-      // ownSeeds.
-      scratch.blockers.resize(scratch.drawn.size());
-      for (const std::uint32_t i : scratch.order) {
-        if (scratch.chosen[i]) continue;
-        auto& [count, only] = scratch.blockers[i];
-        const SpacedPoint<D>& x = scratch.drawn[i];
-        count = scratch.seeds.countConflicts(x.x, x.g, only);
-      }
-    }
     const double slope = scale_ * field_.lipschitz(tileBox);
-    if (!strikeSelection_)
+    if (!strikeSelection_) {
+      // The candidates with one blocker among the halo's and the selection's seeds (its grid
+      // holds both; the gaps' go into ownSeeds).
+      scratch.blockers.resize(scratch.drawn.size());
+      scratch.pushable.clear();
+      for (const std::uint32_t i : scratch.order) {
+        const SpacedPoint<D>& x = scratch.drawn[i];
+        if (!scratch.chosen[i] && scratch.seeds.countConflicts(x.x, x.g, scratch.blockers[i]) == 1)
+          scratch.pushable.push_back(i);
+      }
       return pushIntoGaps(
-          tileBox, slope, scratch, scratch.order, [&](std::uint32_t i) { return scratch.drawn[i]; },
-          [&](std::uint32_t i, SpacedPoint<D>& only) {
-            only = scratch.blockers[i].second;
-            return !scratch.chosen[i] && scratch.blockers[i].first == 1;  // blockers are counted for the others
-          });
+          tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
+          [&](std::uint32_t i) { return scratch.blockers[i]; });
+    }
     const CandidateBuckets<D>& buckets = scratch.buckets;
     // The candidates struck once and not chosen (a candidate never struck was chosen), in
     // order, gathered without a branch (the branch's misses cost more than the gathering).
@@ -498,26 +494,24 @@ class TileFilter {
     scratch.pushable.resize(pushable);
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
-        [&](std::uint32_t slot, SpacedPoint<D>& only) {
+        [&](std::uint32_t slot) {
           const std::uint32_t striker = buckets.strikerAt(slot);
-          only = striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
-          return true;
+          return striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
         });
   }
 
   /// @brief fillGaps' pushes, each candidate in priority order.
-  /// @param ids the candidates that may have one blocker, in order (the selection's ids: see
+  /// @param ids the candidates with one blocker, in order (the selection's ids: see
   ///        selectGreedily)
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
-  /// @param soleBlocker soleBlocker(id, q) -> bool: whether the candidate is pushed, from q
-  ///        (false for a chosen one)
+  /// @param blockerOf blockerOf(id) -> SpacedPoint<D>: the seed it is pushed away from
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
-  template <class CandidateAt, class SoleBlocker>
+  template <class CandidateAt, class BlockerOf>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
-                             const SoleBlocker& soleBlocker) const {
+                             const BlockerOf& blockerOf) const {
     // The tile's own seeds first: most points that conflict do so with them (the candidates
     // with a blocker in the halo and one in the tile are not pushed).
     const auto conflicts = [&](const Vec<D>& y, double gy) {
@@ -525,8 +519,7 @@ class TileFilter {
     };
     std::uint64_t added = 0;
     for (const std::uint32_t id : ids) {
-      SpacedPoint<D> q;
-      if (!soleBlocker(id, q)) continue;
+      const SpacedPoint<D> q = blockerOf(id);
       const SpacedPoint<D> c = candidateAt(id);
       const Vec<D> away = c.x - q.x;
       const double length = norm(away);
