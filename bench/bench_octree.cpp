@@ -101,7 +101,7 @@ struct Timing {
   OctreeStats stats;  ///< of the fastest build
 };
 
-std::uint64_t checksum(const std::vector<OctreeLeaf>& leaves, std::uint64_t h = 0) {
+std::uint64_t checksum(const OctreeLeaves& leaves, std::uint64_t h = 0) {
   for (const OctreeLeaf& leaf : leaves)
     h = mix64(h ^ leaf.code ^ std::uint64_t(leaf.level) << 58 ^ std::uint64_t(leaf.inside) << 63);
   return h;

@@ -396,7 +396,7 @@ class ReferenceOctree {
     std::sort(leaves.begin(), leaves.end(), [](const OctreeLeaf& a, const OctreeLeaf& b) { return a.code < b.code; });
   }
 
-  std::vector<OctreeLeaf> leaves;  ///< Morton order
+  OctreeLeaves leaves;  ///< Morton order
   std::size_t balanceNodes = 0;    ///< split by the balance only
 
  private:
@@ -462,7 +462,7 @@ class ReferenceOctree {
   std::set<std::pair<int, std::uint64_t>> splits_;
 };
 
-testing::AssertionResult sameLeaves(const std::vector<OctreeLeaf>& got, const std::vector<OctreeLeaf>& want) {
+testing::AssertionResult sameLeaves(const OctreeLeaves& got, const OctreeLeaves& want) {
   for (std::size_t i = 0; i < std::min(got.size(), want.size()); ++i)
     if (got[i].code != want[i].code || got[i].level != want[i].level || got[i].inside != want[i].inside)
       return testing::AssertionFailure() << "leaf " << i << ": code " << got[i].code << " level " << int(got[i].level)
@@ -548,7 +548,7 @@ void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep
   for (const OctreeLeaf& leaf : fast.leaves()) ASSERT_GE(int(leaf.level), fast.coarsestLeafLevel());
 
   for (int level = 1; level <= std::min(fast.coarsestLeafLevel(), D == 3 ? 2 : 3); ++level) {
-    std::vector<OctreeLeaf> joined;
+    OctreeLeaves joined;
     o.blockLevel = level;
     for (std::uint64_t code = 0; code < (std::uint64_t{1} << (D * level)); ++code) {
       o.blockCode = code;

@@ -224,7 +224,7 @@ class TileFilter {
   /// @brief The tiles of leaves (sorted in Morton order, e.g. a tree's or a block's): the runs of
   /// leaves under one node of the tile level, in Morton order.
   /// @throw LimitError if a tile would hold 2^32 candidates or more
-  std::vector<Tile> tilesOf(const std::vector<OctreeLeaf>& leaves) const {
+  std::vector<Tile> tilesOf(const OctreeLeaves& leaves) const {
     std::vector<Tile> tiles;
     const int tileShift = D * (kMaxTreeLevel - tileLevel_);
     for (std::size_t i = 0; i < leaves.size(); ++i) {

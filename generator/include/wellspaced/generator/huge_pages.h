@@ -11,8 +11,10 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <new>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace wellspaced {
@@ -101,9 +103,32 @@ class LargeArray {
   std::size_t size_;
 };
 
-/// Room for n elements in v, advised onto huge pages when large (adviseLargeBuffer).
+/// @brief An allocator whose resize() leaves new elements default-initialized (for a trivial T:
+/// untouched) instead of zeroing them, so that the threads that write them in parallel are the
+/// ones that fault their pages in: a zeroing resize does it on one thread first.
 template <class T>
-void reserveLarge(std::vector<T>& v, std::size_t n) {
+class DefaultInitAllocator : public std::allocator<T> {
+ public:
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+/// Room for n elements in v, advised onto huge pages when large (adviseLargeBuffer).
+template <class T, class Allocator>
+void reserveLarge(std::vector<T, Allocator>& v, std::size_t n) {
   v.reserve(n);
   adviseLargeBuffer(v.data(), n * sizeof(T));
 }

@@ -12,6 +12,7 @@
 #include "wellspaced/csg/vec.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/fields/spacing_field.h"
+#include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/morton.h"
 
 namespace wellspaced {
@@ -59,6 +60,10 @@ struct OctreeLeaf {
   std::uint64_t inside : 1;  ///< provably inside the domain (no membership test needed for its points)
 };
 static_assert(sizeof(OctreeLeaf) == 8, "an octree leaf packs into 64 bits");
+
+/// A tree's leaves: sized without zeroing, then written by the threads in parallel (measured, the
+/// 10^6 cube with 2 threads, 8 interleaved runs, medians: the octree phase 18.6 -> 14.7 ms).
+using OctreeLeaves = std::vector<OctreeLeaf, DefaultInitAllocator<OctreeLeaf>>;
 
 /// What a build did (counts are of the build: with a block, of the block and its halo).
 struct OctreeStats {
@@ -120,7 +125,7 @@ class BalancedOctree {
   /// @throw LimitError, std::invalid_argument as above
   BalancedOctree(const CsgDomain<D>& domain, const LowerBound& gLowerBound, const OctreeOptions& options);
 
-  const std::vector<OctreeLeaf>& leaves() const { return leaves_; }  ///< in Morton order
+  const OctreeLeaves& leaves() const { return leaves_; }  ///< in Morton order
   const Vec<D>& rootLo() const { return rootLo_; }
   double rootSide() const { return rootSide_; }
   double side(int level) const { return rootSide_ / double(std::uint64_t{1} << level); }
@@ -154,7 +159,7 @@ class BalancedOctree {
 
   Vec<D> rootLo_;
   double rootSide_ = 1;
-  std::vector<OctreeLeaf> leaves_;
+  OctreeLeaves leaves_;
   OctreeStats stats_;
 };
 
