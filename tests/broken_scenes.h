@@ -24,7 +24,7 @@ inline std::vector<BrokenScene> brokenScenes() {
        "bad.json: /grdi: unknown key (expected one of: format, dimension, domain, spacing, generator, grid)"},
       {"unknown generator key", "{" + kBox + "," + kSpacing + R"(, "generator": {"sed": 3}})",
        "bad.json: /generator/sed: unknown key (expected one of: seed, beta, lipschitz, oversampling, conform, "
-       "boundary_ratio)"},
+       "boundary_ratio, gap_filling)"},
       {"radius of the wrong type",
        R"({"domain": {"sphere": {"center": [0,0,0], "radius": "0.3"}}, )" + kSpacing + "}",
        "bad.json: /domain/sphere/radius: expected a number, got the string \"0.3\""},

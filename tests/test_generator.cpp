@@ -788,7 +788,7 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
 /// boundary, where candidates are not cut off) tested against every seed. Its seeds keep the
 /// guarantees (spacing, coverage, membership).
 template <int D>
-void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size, int probesPerScene) {
+void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size, int probesPerScene, GapFilling mode) {
   std::uint64_t probes = 0, freeWith = 0, freeWithout = 0, gapSeeds = 0;
   for (std::uint64_t s = firstSeed; s < firstSeed + 6; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
@@ -801,8 +801,9 @@ void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size, int pro
     PointGenerationOptions o;
     o.seed = 7;
     o.threads = 2;
+    o.gapFilling = mode;
     const Run<D> run = runOn<D>(std::move(domain), makeMinField<D>(std::move(terms)), o);
-    o.gapFilling = false;
+    o.gapFilling = GapFilling::Off;
     const PointGenerationResult<D> plain = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
     EXPECT_EQ(plain.stats.gapSeeds, 0u);
     EXPECT_GT(run.result.points.size(), plain.points.size());
@@ -831,16 +832,28 @@ void checkGapFillingOnRandomScenes(std::uint64_t firstSeed, double size, int pro
 }
 
 // 3D sets have fewer gaps per probe: more probes keep enough free ones without gap filling.
-TEST(Generator, GapFillingLeavesFewerFreePoints3D) { checkGapFillingOnRandomScenes<3>(300, 0.01, 80000); }
+TEST(Generator, GapFillingLeavesFewerFreePoints3D) {
+  checkGapFillingOnRandomScenes<3>(300, 0.01, 80000, GapFilling::OneBlocker);
+}
 
-TEST(Generator, GapFillingLeavesFewerFreePoints2D) { checkGapFillingOnRandomScenes<2>(320, 0.002, 30000); }
+TEST(Generator, GapFillingLeavesFewerFreePoints2D) {
+  checkGapFillingOnRandomScenes<2>(320, 0.002, 30000, GapFilling::OneBlocker);
+}
+
+TEST(Generator, TwoBlockerGapFillingLeavesFewerFreePoints3D) {
+  checkGapFillingOnRandomScenes<3>(300, 0.01, 80000, GapFilling::TwoBlockers);
+}
+
+TEST(Generator, TwoBlockerGapFillingLeavesFewerFreePoints2D) {
+  checkGapFillingOnRandomScenes<2>(320, 0.002, 30000, GapFilling::TwoBlockers);
+}
 
 /// Random scenes, with constant spacing and with the random formulas (whose constant parts have
 /// lattice tiles too), selected by strike-out (lattices and buckets) and through the seed grid
 /// alone: the same seeds to the bit.
 template <int D>
 void compareStrikeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) {
-  std::uint64_t latticeTiles = 0, otherTiles = 0;
+  std::uint64_t latticeTiles = 0, otherTiles = 0, twoBlockerGapSeeds = 0;
   for (std::uint64_t s = firstSeed; s < firstSeed + 12; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
     std::mt19937_64 rng(s);
@@ -850,20 +863,24 @@ void compareStrikeSelectionOnRandomScenes(std::uint64_t firstSeed, double cap) {
     for (const SpacingField<D>* field : {constant.get(), graded.get()}) {
       const double alpha = boundLipschitz(*field, domain.bounds()).alpha;
       const double scale = alpha >= 0.4 ? 0.4 / alpha : 1;
+      // Every other scene fills gaps with two blockers too.
       PointGenerationOptions o;
       o.seed = 11 + s;
       o.threads = 2;
+      o.gapFilling = s % 2 == 0 ? GapFilling::OneBlocker : GapFilling::TwoBlockers;
       const PointGenerationResult<D> lattice = generateWellSpacedPoints(domain, *field, scale, o);
       o.strikeSelection = false;
       const PointGenerationResult<D> grid = generateWellSpacedPoints(domain, *field, scale, o);
       EXPECT_EQ(grid.stats.latticeTiles, 0u);
       latticeTiles += lattice.stats.latticeTiles;
       otherTiles += lattice.stats.tiles - lattice.stats.latticeTiles;
+      twoBlockerGapSeeds += o.gapFilling == GapFilling::TwoBlockers ? lattice.stats.gapSeeds : 0;
       expectSameGeneration(grid, lattice);
     }
   }
   EXPECT_GT(latticeTiles, 100u);
   EXPECT_GT(otherTiles, 100u);
+  EXPECT_GT(twoBlockerGapSeeds, 100u);
 }
 
 TEST(Generator, StrikeSelectionGivesTheSeedGridsSeeds3D) { compareStrikeSelectionOnRandomScenes<3>(90, 0.06); }
@@ -901,26 +918,27 @@ TEST(StreamedGenerator, EqualsInMemoryWithFixedSeedsAndManyBlocks) {
 }
 
 // The filter's seed grid answers what a scan of all seeds answers (whether one conflicts, how
-// many up to 2, and which when one does), with the same arithmetic: seeds of many spacing
+// many up to 3, and which when up to 2 do), with the same arithmetic: seeds of many spacing
 // classes (also above the queries' gTop), crowded cells (lists beyond the
 // cell's in-place seeds), queries beyond the grids' margins and at distances within rounding of
 // the conflict distance.
 TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
   std::mt19937_64 rng(31);
   std::uniform_real_distribution<double> u(0, 1);
-  // How many seeds conflict (up to 2), and the last one found.
-  auto scan = [](const std::vector<SpacedPoint<3>>& seeds, const Vec<3>& p, double g, SpacedPoint<3>& found) {
-    int count = 0;
+  // The seeds that conflict.
+  auto scan = [](const std::vector<SpacedPoint<3>>& seeds, const Vec<3>& p, double g) {
+    std::vector<SpacedPoint<3>> found;
     for (const SpacedPoint<3>& s : seeds) {
       double d2 = 0;
       for (int a = 0; a < 3; ++a) d2 += (s.x[a] - p[a]) * (s.x[a] - p[a]);
       const double m = std::min(g, s.g);
-      if (d2 < m * m && count++ < 2) found = s;
+      if (d2 < m * m) found.push_back(s);
     }
-    return std::min(count, 2);
+    return found;
   };
+  const auto sameSeed = [](const SpacedPoint<3>& a, const SpacedPoint<3>& b) { return a.x == b.x && a.g == b.g; };
   TileSeedGrid<3> grid;  // reused across rounds, as a filter worker reuses it across tiles
-  int agreedConflicts = 0, agreedFree = 0, agreedSole = 0;
+  int agreedConflicts = 0, agreedFree = 0, agreedSole = 0, agreedPair = 0;
   for (int round = 0; round < 12; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     const double gTop = 0.02 + 0.08 * u(rng);
@@ -949,15 +967,22 @@ TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
       } else {
         for (int a = 0; a < 3; ++a) p[a] = -0.3 + 1.6 * u(rng);  // also beyond every grid
       }
-      SpacedPoint<3> expectedSole{}, sole{};
-      const int expectedCount = scan(seeds, p, g, expectedSole);
+      const std::vector<SpacedPoint<3>> expectedSeeds = scan(seeds, p, g);
+      const int expectedCount = std::min(int(expectedSeeds.size()), 3);
       const bool expected = expectedCount > 0;
       ASSERT_EQ(grid.conflicts(p, g), expected) << "query " << k;
-      ASSERT_EQ(grid.countConflicts(p, g, sole), expectedCount) << "query " << k;
-      if (expectedCount == 1) {
-        ASSERT_EQ(sole.x, expectedSole.x) << "query " << k;
-        ASSERT_EQ(sole.g, expectedSole.g) << "query " << k;
-        ++agreedSole;
+      SpacedPoint<3> found[2];
+      ASSERT_EQ(grid.collectConflicts(p, g, found, 2), expectedCount) << "query " << k;
+      if (expectedCount <= 2) {  // the same seeds, in any order
+        for (int f = 0; f < expectedCount; ++f)
+          ASSERT_TRUE(std::any_of(expectedSeeds.begin(), expectedSeeds.end(),
+                                  [&](const SpacedPoint<3>& e) { return sameSeed(e, found[f]); }))
+              << "query " << k;
+        if (expectedCount == 2) {
+          ASSERT_FALSE(sameSeed(found[0], found[1])) << "query " << k;
+        }
+        agreedSole += expectedCount == 1;
+        agreedPair += expectedCount == 2;
       }
       (expected ? agreedConflicts : agreedFree) += 1;
     }
@@ -966,7 +991,8 @@ TEST(TileSeedGrid, ConflictsAgreeWithAScanOfAllSeeds) {
   EXPECT_GT(agreedConflicts, 5000);
   EXPECT_GT(agreedFree, 5000);
   EXPECT_GT(agreedSole, 2000);
-  EXPECT_GT(agreedConflicts - agreedSole, 2000);
+  EXPECT_GT(agreedPair, 100);
+  EXPECT_GT(agreedConflicts - agreedSole - agreedPair, 500);
   // A seed must lie where its class was announced.
   grid.reset(0.1);
   grid.announce(AABB<3>{Vec<3>::filled(0), Vec<3>::filled(1)}, 0.1, 0.1, 1);
@@ -1080,7 +1106,7 @@ void checkBucketStrikes(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   CandidateBuckets<D> buckets;
-  int conflicts = 0, twice = 0, borderline = 0, classes = 0;
+  int conflicts = 0, twice = 0, thrice = 0, borderline = 0, classes = 0;
   for (int round = 0; round < 40; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     const double gTop = 0.01 + 0.2 * u(rng), octaves = 3 * u(rng);
@@ -1096,14 +1122,14 @@ void checkBucketStrikes(std::uint64_t seed) {
       gLow = std::min(gLow, candidates[i].g);
     }
     classes += int(std::log2(gTop / gLow)) + 1;
-    buckets.reset(candidates.data(), candidates.size(), gTop);
+    buckets.reset(candidates.data(), candidates.size(), gTop, true);
     for (std::size_t i = 0; i < candidates.size(); ++i) {  // each candidate in its slot
       const SpacedPoint<D> at = buckets.at(buckets.slotOf(std::uint32_t(i)));
       ASSERT_EQ(at.x, candidates[i].x) << "candidate " << i;
       ASSERT_EQ(at.g, candidates[i].g) << "candidate " << i;
     }
     std::vector<int> strikes(candidates.size(), 0);
-    std::vector<std::uint32_t> striker(candidates.size(), 0);
+    std::vector<std::uint32_t> striker(candidates.size(), 0), secondStriker(candidates.size(), 0);
     for (std::uint32_t strike = 0; strike < 60; ++strike) {
       SpacedPoint<D> s;
       s.g = gTop * (0.05 + 2 * u(rng));
@@ -1125,8 +1151,10 @@ void checkBucketStrikes(std::uint64_t seed) {
             striker[i] = id;
             ++conflicts;
           }
-          strikes[i] = std::min(strikes[i] + 1, 2);
+          if (strikes[i] == 1) secondStriker[i] = id;
+          strikes[i] = std::min(strikes[i] + 1, 3);
           twice += strikes[i] == 2;
+          thrice += strikes[i] == 3;
         }
         borderline += std::abs(d2 - m2) < 1e-9 * m2;
         const std::uint32_t slot = buckets.slotOf(std::uint32_t(i));
@@ -1135,13 +1163,17 @@ void checkBucketStrikes(std::uint64_t seed) {
         if (strikes[i] > 0) {
           ASSERT_EQ(buckets.strikerAt(slot), striker[i]) << "strike " << strike << ", candidate " << i;
         }
+        if (strikes[i] > 1) {
+          ASSERT_EQ(buckets.secondStrikerAt(slot), secondStriker[i]) << "strike " << strike << ", candidate " << i;
+        }
       }
     }
   }
-  std::printf("bucket strikes D=%d: %d struck, %d twice, %d at the conflict distance, %d classes in 40 rounds\n", D,
-              conflicts, twice, borderline, classes);
+  std::printf("bucket strikes D=%d: %d struck, %d twice, %d thrice, %d at the conflict distance, %d classes in 40 rounds\n",
+              D, conflicts, twice, thrice, borderline, classes);
   EXPECT_GT(conflicts, 2000);
   EXPECT_GT(twice, 1000);
+  EXPECT_GT(thrice, 1000);
   EXPECT_GT(borderline, 300);
   EXPECT_GT(classes, 60);  // more than one class per round on average
 }

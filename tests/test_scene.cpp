@@ -228,10 +228,11 @@ TEST(SceneFeatureSize, NodeAndGeneratorKeysParse) {
   const Scene s = parseScene(R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,0.1]}},
       "spacing": {"min": [{"constant": 0.5}, {"scale": {"by": 2, "field":
                           {"feature_size": {"size": 0.004, "grading": 0.3}}}}]},
-      "generator": {"conform": false, "boundary_ratio": 2.5}})",
+      "generator": {"conform": false, "boundary_ratio": 2.5, "gap_filling": "two_blockers"}})",
                              "fs.json");
   EXPECT_FALSE(s.generator.conform);
   EXPECT_EQ(s.generator.boundaryRatio, 2.5);
+  EXPECT_EQ(s.generator.gapFilling, GapFilling::TwoBlockers);
   const auto& f = *s.geometry3.spacing;
   EXPECT_TRUE(f.usesFeatureSize());
   EXPECT_FALSE(f.usesBoundary());
@@ -241,6 +242,7 @@ TEST(SceneFeatureSize, NodeAndGeneratorKeysParse) {
       "spacing": {"feature_size": {"size": 0.01, "fraction": 1}}, "generator": {"conform": true}})",
                              "fs.json");
   EXPECT_TRUE(t.generator.conform);
+  EXPECT_EQ(t.generator.gapFilling, GapFilling::OneBlocker);
   EXPECT_EQ(t.geometry3.spacing->describe(), "feature_size(size 0.01, fraction 1, grading 1)");
 }
 
@@ -256,6 +258,9 @@ TEST(SceneFeatureSize, BrokenScenesAreRefusedWithExactMessages) {
        "bad.json: /generator/boundary_ratio: expected a number >= 1, got 0.5"},
       {"boundary ratio not a number", generator(R"({"boundary_ratio": true})"),
        "bad.json: /generator/boundary_ratio: expected a number, got true"},
+      {"gap filling unknown", generator(R"({"gap_filling": "three_blockers"})"),
+       "bad.json: /generator/gap_filling: expected \"one_blocker\", \"two_blockers\" or \"off\", got the string "
+       "\"three_blockers\""},
       {"feature_size without size", spacing(R"({"feature_size": {"fraction": 0.5}})"),
        "bad.json: /spacing/feature_size/size: required key is missing"},
       {"feature_size size zero", spacing(R"({"feature_size": {"size": 0}})"),

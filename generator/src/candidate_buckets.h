@@ -22,15 +22,17 @@ namespace wellspaced {
 /// each class in a grid of buckets of half its largest g, a bucket's candidates contiguous and
 /// a row of buckets along axis 0 too. A seed strikes out the candidates it conflicts with by
 /// scanning, in each class near it, the buckets within min(seed.g, the class's largest g) of it:
-/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 2) and keeps the
-/// id of its first striker: a candidate struck out by one seed alone may be pushed out of that
-/// seed's disk (TileFilter's gap filling).
+/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 3) and keeps the
+/// id of its first striker: a candidate struck out by one or two seeds alone may be moved out of
+/// their disks (TileFilter's gap filling).
 template <int D>
 class CandidateBuckets {
  public:
   /// @brief Lay out n candidates (length units, g > 0), all live.
   /// @param gTop an upper bound of their g
-  void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop) {
+  /// @param secondStrikers whether to keep each candidate's second striker too (secondStrikerAt)
+  void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop, bool secondStrikers) {
+    secondStrikers_ = secondStrikers;
     for (const int k : active_) classes_[std::size_t(k)].gMax = 0;  // gMax 0: no candidate yet
     active_.clear();
     classOf_.resize(n);
@@ -97,6 +99,7 @@ class CandidateBuckets {
     // (its strikers' store is masked).
     strikes_.assign(n + 3, 0);
     striker_.resize(n);
+    if (secondStrikers) secondStriker_.resize(n);
     next_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t slot = next_[bucketOf_[i]]++;
@@ -116,11 +119,14 @@ class CandidateBuckets {
     c.g = spacing_[slot];
     return c;
   }
-  /// How many seeds struck out the candidate in this slot: 0, 1 or 2 (2 or more).
+  /// How many seeds struck out the candidate in this slot: 0, 1, 2 or 3 (3 or more).
   int strikesAt(std::uint32_t slot) const { return strikes_[slot]; }
   /// The id (strikeOut's) of the first seed that struck out the candidate in this slot, if it
   /// was struck.
   std::uint32_t strikerAt(std::uint32_t slot) const { return striker_[slot]; }
+  /// The id of the second seed that struck out the candidate in this slot, if it was struck twice
+  /// (and reset kept second strikers).
+  std::uint32_t secondStrikerAt(std::uint32_t slot) const { return secondStriker_[slot]; }
 
   /// @brief Strike out the candidates p that conflict with the seed:
   /// conflictDistance2(seed.x, p) < conflictRadius2(seed.g, g), the seed grid's test.
@@ -192,7 +198,8 @@ class CandidateBuckets {
       const bool conflict = conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s]);
       const std::uint8_t n = strikes_[s];
       striker_[s] = conflict && n == 0 ? id : striker_[s];
-      strikes_[s] = std::uint8_t(n + (conflict && n < 2));
+      if (secondStrikers_) secondStriker_[s] = conflict && n == 1 ? id : secondStriker_[s];
+      strikes_[s] = std::uint8_t(n + (conflict && n < 3));
     }
   }
 
@@ -216,6 +223,8 @@ class CandidateBuckets {
     const double* spacing = spacing_.data();
     std::uint8_t* strikes = strikes_.data();
     std::uint32_t* striker = striker_.data();
+    std::uint32_t* secondStriker = secondStriker_.data();
+    const bool keepSecond = secondStrikers_;
     const __m128i ids = _mm_set1_epi32(int(id));
     const __m256d g = _mm256_set1_pd(seed.g);
     for (std::uint32_t s = first; s < last; s += 4) {
@@ -230,15 +239,21 @@ class CandidateBuckets {
       const __m256d m = _mm256_blendv_pd(other, g, _mm256_cmp_pd(g, other, _CMP_LT_OQ));
       // A masked lane loads g = 0: m = 0, and d2 < 0 never holds.
       const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m, m), _CMP_LT_OQ));
-      // The 4 lanes' counts as the bytes of a word (each 0, 1 or 2: bit 1 set means 2).
+      // The 4 lanes' counts as the bytes of a word (each 0 to 3: both low bits set means 3).
       std::uint32_t n;
       std::memcpy(&n, strikes + s, sizeof n);
       const std::uint32_t hit = kLaneBytes[conflict];
       const std::uint32_t firstHit = hit & ~(n | (n >> 1)) & 0x01010101u;  // struck now for the first time
-      n += hit & ~(n >> 1) & 0x01010101u;
+      const std::uint32_t secondHit = hit & n & ~(n >> 1) & 0x01010101u;  // for the second time
+      n += hit & ~(n & (n >> 1)) & 0x01010101u;
       std::memcpy(strikes + s, &n, sizeof n);
       const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(firstHit))), _mm_setzero_si128());
       _mm_maskstore_epi32(reinterpret_cast<int*>(striker + s), firstLanes, ids);
+      if (keepSecond) {
+        const __m128i secondLanes =
+            _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(secondHit))), _mm_setzero_si128());
+        _mm_maskstore_epi32(reinterpret_cast<int*>(secondStriker + s), secondLanes, ids);
+      }
     }
   }
 
@@ -261,8 +276,10 @@ class CandidateBuckets {
   std::array<std::vector<double>, D> coordinates_;  ///< of the candidates by slot
   std::vector<double> spacing_;                     ///< their g
   std::vector<std::uint32_t> slotOf_;    ///< of candidate i
-  std::vector<std::uint8_t> strikes_;    ///< of slot s: 0, 1 or 2 (2 or more)
+  std::vector<std::uint8_t> strikes_;    ///< of slot s: 0 to 3 (3 or more)
   std::vector<std::uint32_t> striker_;   ///< of slot s: the id of its first striker
+  std::vector<std::uint32_t> secondStriker_;  ///< of slot s: the id of its second striker (if kept)
+  bool secondStrikers_ = false;              ///< whether reset asked for second strikers
 };
 
 }  // namespace wellspaced

@@ -278,14 +278,15 @@ class TileSeedGrid {
     return visitNear(p, g, [&](const SpacedPoint<D>& q) { return inConflict(q, p, g); });
   }
 
-  /// @brief How many seeds q have ||p - q|| < min(g, g(q)): 0, 1 or 2 (2 or more).
-  /// @param[out] only with 1, that seed
-  int countConflicts(const Vec<D>& p, double g, SpacedPoint<D>& only) const {
+  /// @brief The seeds q with ||p - q|| < min(g, g(q)), up to most of them.
+  /// @param[out] found the first min(count, most) of them (most slots)
+  /// @return how many: 0 to most, or most + 1 for more (the visit stops there)
+  int collectConflicts(const Vec<D>& p, double g, SpacedPoint<D>* found, int most) const {
     int count = 0;
     visitNear(p, g, [&](const SpacedPoint<D>& q) {
       if (!inConflict(q, p, g)) return false;
-      only = q;
-      return ++count == 2;
+      if (count < most) found[count] = q;
+      return ++count > most;
     });
     return count;
   }

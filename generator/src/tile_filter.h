@@ -16,6 +16,7 @@
 #include <memory>
 #include <new>
 #include <optional>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -186,7 +187,7 @@ struct FilterScratch {
   std::vector<std::uint32_t> order;           ///< drawn's indices in priority order
   std::vector<std::uint8_t> chosen;           ///< graded tiles: whether the candidate of this id (selectGreedily) was accepted
   std::vector<std::uint32_t> pushable;        ///< the gap filling's candidates (TileFilter::fillGaps)
-  std::vector<SpacedPoint<D>> blockers;  ///< filterBySeedGrid's gaps: per candidate with one blocker, that seed
+  std::vector<SpacedPoint<D>> blockers;  ///< filterBySeedGrid's gaps: per candidate with one or two blockers, those seeds (2 slots)
   TileSeedGrid<D> ownSeeds;  ///< the gap filling: the selection's seeds and the gaps'
   CandidateLattice<D> cells;                  ///< the tile's candidates by cell
   CandidateBuckets<D> buckets;                ///< graded tiles: the candidates by class of g and bucket
@@ -208,10 +209,10 @@ class TileFilter {
   /// @param tileLevel the tree level of the tiles (see planTiles)
   /// @param strikeSelection whether tiles select by strike-out (filterLattice, filterGraded) or
   ///        by the seed grid (filterBySeedGrid)
-  /// @param gapFilling whether tiles where g varies fill gaps (fillGaps)
+  /// @param gapFilling how tiles where g varies fill gaps (fillGaps)
   TileFilter(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
              double rootSide, std::uint64_t seed, const FixedSeeds<D>& fixed, int tileLevel, bool strikeSelection,
-             bool gapFilling)
+             GapFilling gapFilling)
       : domain_(domain), field_(field), scale_(scale), oversampling_(oversampling),
         rootSide_(rootSide), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
@@ -269,7 +270,7 @@ class TileFilter {
     work.cells = drawCandidates(tile, tree, constantG, gTop, scale_ * g.lo, lattice ? &*lattice : nullptr, scratch);
     work.candidates = scratch.drawn.size();
     work.lattice = lattice.has_value();
-    const bool fillsGaps = gapFilling_ && constantG == 0;
+    const bool fillsGaps = gapFilling_ != GapFilling::Off && constantG == 0;
     if (lattice)
       filterLattice(tile, tileBox, gTop, seedsOf, scratch, work, t0);
     else if (strikeSelection_)
@@ -399,7 +400,10 @@ class TileFilter {
     CandidateBuckets<D>& buckets = scratch.buckets;
     selectGreedily(
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
-        [&] { buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth); },
+        [&] {
+          buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth,
+                        gapFilling_ == GapFilling::TwoBlockers);
+        },
         [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](const std::vector<SpacedPoint<D>>& halo) {
           for (std::uint32_t i = 0; i < halo.size(); ++i) buckets.strikeOut(halo[i], kHaloStriker | i);
@@ -468,64 +472,81 @@ class TileFilter {
     scratch.ownSeeds.layOut();
     for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
     const double slope = scale_ * field_.lipschitz(tileBox);
+    const bool twoBlockers = gapFilling_ == GapFilling::TwoBlockers;
     if (!strikeSelection_) {
-      // The candidates with one blocker among the halo's and the selection's seeds (its grid
-      // holds both; the gaps' go into ownSeeds).
-      scratch.blockers.resize(scratch.drawn.size());
+      // The candidates with one or two blockers among the halo's and the selection's seeds (its
+      // grid holds both; the gaps' go into ownSeeds).
+      scratch.blockers.resize(2 * scratch.drawn.size());
       scratch.pushable.clear();
       for (const std::uint32_t i : scratch.order) {
-        const SpacedPoint<D>& x = scratch.drawn[i];
-        if (!scratch.chosen[i] && scratch.seeds.countConflicts(x.x, x.g, scratch.blockers[i]) == 1)
-          scratch.pushable.push_back(i);
+        if (scratch.chosen[i]) continue;
+        SpacedPoint<D>* found = &scratch.blockers[2 * i];
+        const int blockers = scratch.seeds.collectConflicts(scratch.drawn[i].x, scratch.drawn[i].g, found, 2);
+        if (blockers == 1 || (blockers == 2 && twoBlockers))
+          scratch.pushable.push_back(i | (blockers == 2 ? kTwoBlockers : 0));
       }
       return pushIntoGaps(
           tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
-          [&](std::uint32_t i) { return scratch.blockers[i]; });
+          [&](std::uint32_t i) { return scratch.blockers[2 * i]; },
+          [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; });
     }
     const CandidateBuckets<D>& buckets = scratch.buckets;
-    // The candidates struck once and not chosen (a candidate never struck was chosen), in
-    // order, gathered without a branch (the branch's misses cost more than the gathering).
+    // The candidates struck once or twice and not chosen (a candidate never struck was chosen),
+    // in order, gathered without a branch (the branch's misses cost more than the gathering).
     scratch.pushable.resize(scratch.order.size());
     std::size_t pushable = 0;
+    const unsigned mostBlockers = twoBlockers ? 2 : 1;
     for (const std::uint32_t slot : scratch.order) {
-      scratch.pushable[pushable] = slot;
-      pushable += (buckets.strikesAt(slot) == 1) & !scratch.chosen[slot];
+      const int strikes = buckets.strikesAt(slot);
+      scratch.pushable[pushable] = slot | (strikes == 2 ? kTwoBlockers : 0);
+      pushable += (unsigned(strikes - 1) < mostBlockers) & !scratch.chosen[slot];
     }
     scratch.pushable.resize(pushable);
+    const auto seedOf = [&](std::uint32_t striker) {
+      return striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
+    };
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
+        [&](std::uint32_t slot) { return seedOf(buckets.strikerAt(slot)); },
         [&](std::uint32_t slot) {
-          const std::uint32_t striker = buckets.strikerAt(slot);
-          return striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
+          return std::array<SpacedPoint<D>, 2>{seedOf(buckets.strikerAt(slot)), seedOf(buckets.secondStrikerAt(slot))};
         });
   }
 
-  /// @brief fillGaps' pushes, each candidate in priority order.
-  /// @param ids the candidates with one blocker, in order (the selection's ids: see
-  ///        selectGreedily)
+  /// @brief fillGaps' moves, each candidate in priority order: out of the disk of its one blocker
+  /// along blocker -> candidate, or out of the disks of its two blockers (moveOutOfDisks).
+  /// @param ids the candidates with one or two blockers among the halo's and the selection's
+  ///        seeds, in order (the selection's ids: see selectGreedily; kTwoBlockers set for two)
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
-  /// @param blockerOf blockerOf(id) -> SpacedPoint<D>: the seed it is pushed away from
+  /// @param blockerOf blockerOf(id) -> SpacedPoint<D>: the blocker of a candidate with one
+  /// @param twoBlockersOf twoBlockersOf(id) -> std::array<SpacedPoint<D>, 2>: the blockers of a
+  ///        candidate with two (in any order)
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
-  template <class CandidateAt, class BlockerOf>
+  template <class CandidateAt, class BlockerOf, class TwoBlockersOf>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
-                             const BlockerOf& blockerOf) const {
-    // The tile's own seeds first: most points that conflict do so with them (the candidates
-    // with a blocker in the halo and one in the tile are not pushed).
+                             const BlockerOf& blockerOf, const TwoBlockersOf& twoBlockersOf) const {
+    // The tile's own seeds first: most points that conflict do so with them.
     const auto conflicts = [&](const Vec<D>& y, double gy) {
       return scratch.ownSeeds.conflicts(y, gy) || scratch.seeds.conflicts(y, gy);
     };
     std::uint64_t added = 0;
-    for (const std::uint32_t id : ids) {
-      const SpacedPoint<D> q = blockerOf(id);
+    for (const std::uint32_t entry : ids) {
+      const std::uint32_t id = entry & ~kTwoBlockers;
       const SpacedPoint<D> c = candidateAt(id);
-      const Vec<D> away = c.x - q.x;
-      const double length = norm(away);
-      if (!(length > 0)) continue;
-      if (length < kGapDepth * std::min(c.g, q.g)) continue;
-      const Vec<D> y = q.x + (std::min(c.g, q.g) * (1 + kGapPush) / length) * away;
+      Vec<D> y;
+      if (entry & kTwoBlockers) {
+        if (!moveOutOfDisks(c, twoBlockersOf(id), y) || squaredNorm(y - c.x) > kTwoBlockersMove * kTwoBlockersMove * c.g * c.g) continue;
+      } else {
+        const SpacedPoint<D> q = blockerOf(id);
+        const Vec<D> away = c.x - q.x;
+        const double length = norm(away);
+        if (!(length > 0)) continue;
+        if (length < kGapDepth * std::min(c.g, q.g)) continue;
+        y = q.x + (std::min(c.g, q.g) * (1 + kGapPush) / length) * away;
+      }
       if (!tileBox.contains(y)) continue;
       // A conflict at a lower bound of g(y) is one at g(y) (the conflict radius grows with g);
       // the relative 1e-9 covers the rounding of g and of the bound.
@@ -539,6 +560,39 @@ class TileFilter {
       ++added;
     }
     return added;
+  }
+
+  /// @brief A point y near candidate c outside the conflict disks of both blockers (radius
+  /// min(g(c), g(q)), a hair more): c projected onto the border of each disk it is in, in turn,
+  /// for up to kProjectionRounds rounds, the blockers taken in a fixed order of theirs (the
+  /// same y from either selection). Fails where c lies deeper than kGapDepth in a disk, as one
+  /// blocker's push does, or where the rounds do not leave both disks.
+  static bool moveOutOfDisks(const SpacedPoint<D>& c, std::array<SpacedPoint<D>, 2> blockers, Vec<D>& y) {
+    std::array<double, 2> radius;
+    for (int k = 0; k < 2; ++k) {
+      radius[k] = std::min(c.g, blockers[k].g);
+      if (!(squaredNorm(c.x - blockers[k].x) >= kGapDepth * kGapDepth * radius[k] * radius[k])) return false;
+    }
+    if (std::tie(blockers[1].x.c, blockers[1].g) < std::tie(blockers[0].x.c, blockers[0].g)) {
+      std::swap(blockers[0], blockers[1]);
+      std::swap(radius[0], radius[1]);
+    }
+    y = c.x;
+    for (int round = 0; round < kProjectionRounds; ++round) {
+      bool moved = false;
+      for (int k = 0; k < 2; ++k) {
+        const Vec<D> away = y - blockers[k].x;
+        const double length2 = squaredNorm(away);
+        // Left alone if outside or on the border (a hair inside it, for the rounding of a point
+        // just projected there).
+        if (length2 >= radius[k] * radius[k] * (1 + kGapPush)) continue;
+        if (!(length2 > 0)) return false;
+        y = blockers[k].x + (radius[k] * (1 + kGapPush) / std::sqrt(length2)) * away;
+        moved = true;
+      }
+      if (!moved) return true;
+    }
+    return false;
   }
 
   /// One uniform candidate per stratified cell of each leaf, kept if inside the domain; for
@@ -796,6 +850,15 @@ class TileFilter {
   /// radius-edge p99 1.0448 / 1.0448 / 1.0467 / 1.0506 and max (seed 3) 1.348 up to 0.7, 1.537
   /// at 0.85.
   static constexpr double kGapDepth = 0.5;
+  /// fillGaps drops a point of two blockers farther than this fraction of g(c) from its candidate c:
+  /// the farther, the likelier it lands in a third seed's disk. bench/run's graded scene, seeds 1-7:
+  /// no limit / 0.5 / 0.35 give gap filling 0.205 / 0.182 / 0.152 thread seconds, radius-edge max
+  /// (seed 4) 1.308 / 1.308 / 1.354, the largest of 0.5's 1.319.
+  static constexpr double kTwoBlockersMove = 0.5;
+  /// Rounds of moveOutOfDisks' projections.
+  static constexpr int kProjectionRounds = 4;
+  /// fillGaps' mark of a candidate with two blockers (in its id's top bit: ids are below 2^31).
+  static constexpr std::uint32_t kTwoBlockers = std::uint32_t{1} << 31;
   /// A monotone approximation of log2 (exact at powers of two, within 0.09): the exponent and
   /// the mantissa's fraction.
   static double approximateLog2(double v) {
@@ -818,7 +881,7 @@ class TileFilter {
   const FixedSeeds<D>& fixed_;
   int tileLevel_;
   bool strikeSelection_;
-  bool gapFilling_;
+  GapFilling gapFilling_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
 };
 

@@ -208,6 +208,7 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
   PointGenerationOptions& po = g.options;
   po.seed = report.seed;
   po.oversampling = scene.generator.oversampling;
+  po.gapFilling = scene.generator.gapFilling;
   po.threads = options.threads;
   po.maxPoints = options.maxPoints;
   po.progress = options.progress;

@@ -467,7 +467,7 @@ Scene parseScene(const std::string& text, const std::string& file) {
   }
   if (root.has("generator")) {
     const Node g = root.child("generator");
-    g.requireObject({"seed", "beta", "lipschitz", "oversampling", "conform", "boundary_ratio"});
+    g.requireObject({"seed", "beta", "lipschitz", "oversampling", "conform", "boundary_ratio", "gap_filling"});
     if (g.has("seed")) {
       const Node s = g.child("seed");
       if (!s.json().is_number_unsigned()) s.expected("an integer in [0, 2^64)");
@@ -501,6 +501,13 @@ Scene parseScene(const std::string& text, const std::string& file) {
       const double ratio = r.number();
       if (!(ratio >= 1)) r.expected("a number >= 1");
       scene.generator.boundaryRatio = ratio;
+    }
+    if (g.has("gap_filling")) {
+      const Node f = g.child("gap_filling");
+      if (f.json() == "one_blocker") scene.generator.gapFilling = GapFilling::OneBlocker;
+      else if (f.json() == "two_blockers") scene.generator.gapFilling = GapFilling::TwoBlockers;
+      else if (f.json() == "off") scene.generator.gapFilling = GapFilling::Off;
+      else f.expected("\"one_blocker\", \"two_blockers\" or \"off\"");
     }
   }
   if (root.has("grid")) {

@@ -12,6 +12,7 @@
 
 #include "wellspaced/csg/csg_tree.h"
 #include "wellspaced/fields/spacing_field.h"
+#include "wellspaced/generator/generate_points.h"
 
 namespace wellspaced {
 
@@ -29,6 +30,8 @@ struct GeneratorSettings {
   bool conform = true;        ///< run the boundary pass: seeds on corners, creases, surfaces first
   /// c >= 1: boundary seeds use g_b = g / c, which is (alpha_g / c)-Lipschitz (the paper's 4.4)
   double boundaryRatio = 1;
+  /// how tiles where g varies fill the gaps of their greedy selection (see GapFilling)
+  GapFilling gapFilling = GapFilling::OneBlocker;
 };
 
 struct GridSettings {
@@ -64,7 +67,7 @@ struct Scene {
 
 /// @brief Parse a scene from JSON text (comments allowed), with the spec's nodes, the
 /// extensions `hessian` and `samples` (see the README), whose data files are read here, and
-/// `feature_size`, and the generator keys `conform` and `boundary_ratio`.
+/// `feature_size`, and the generator keys `conform`, `boundary_ratio` and `gap_filling`.
 /// @param text the document
 /// @param file the name used in messages; relative data file names start in its folder
 /// @throw InputError "FILE: /json/path: expected ..., got ..." for every violation of the format,

@@ -18,6 +18,19 @@ namespace wellspaced {
 /// Called between units of work with the phase name and the fraction done in [0, 1].
 using ProgressFn = std::function<void(const std::string& phase, double fraction)>;
 
+/// @brief The gap filling of tiles where g varies, after their greedy selection: a candidate
+/// that one seed (or two) alone conflicts with is moved out of their disks and becomes a seed if
+/// nothing conflicts with it there. Off gives the plain maximal independent set of the
+/// candidates. bench/run's graded scene, seeds 1-7, OneBlocker -> TwoBlockers: 244.0k -> 254.7k
+/// seeds, radius-edge p99 1.046 -> 1.034, max 1.28-1.38 -> 1.26-1.32, the gap filling's thread
+/// seconds 0.065 -> 0.182 (the process 0.32 -> 0.38 s); with sizes halved, seed 1: p99 1.058 ->
+/// 1.051, max 1.328 -> 1.313, the process 1.12 -> 1.37 s.
+enum class GapFilling {
+  Off,
+  OneBlocker,  ///< candidates with one blocker, pushed along blocker -> candidate
+  TwoBlockers  ///< also those with two, projected out of both disks in turn
+};
+
 struct PointGenerationOptions {
   std::uint64_t seed = 1;      ///< the same seed gives the same points for any thread count
   int oversampling = 2;        ///< L: L^D stratified candidates per octree leaf
@@ -32,11 +45,8 @@ struct PointGenerationOptions {
   /// buckets by class of g), instead of each candidate querying a seed grid: faster, the same
   /// points. Off only to compare the two.
   bool strikeSelection = true;
-  /// Tiles where g varies fill the gaps their greedy selection leaves: a candidate that one seed
-  /// alone conflicts with is pushed out of that seed's disk and becomes a seed if nothing
-  /// conflicts with it there (bench/run's graded scene: 10% more seeds, radius-edge p99 1.074 ->
-  /// 1.045, max 1.46-1.54 -> 1.35). Off: the plain maximal independent set of the candidates.
-  bool gapFilling = true;
+  /// How tiles where g varies fill the gaps their greedy selection leaves (GapFilling).
+  GapFilling gapFilling = GapFilling::OneBlocker;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 
