@@ -424,7 +424,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const
     auto& parents = levels[level];
     const std::size_t chunks = (parents.size() + kGrain - 1) / kGrain;
     std::vector<std::uint8_t> decisions;
-    reserveLarge(decisions, parents.size() * kChildren);
+    reservePopulated(decisions, parents.size() * kChildren);
     decisions.resize(parents.size() * kChildren);
     std::vector<std::size_t> chunkStart(chunks + 1, 0);
     arena.execute([&] {
@@ -490,7 +490,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const
                        " octree leaves, more than the limit " + formatCount(double(options.maxLeaves)) +
                        "; coarsen the spacing or raise the point limit");
     auto& next = levels[child];
-    reserveLarge(next, chunkStart[chunks]);
+    reservePopulated(next, chunkStart[chunks]);
     next.resize(chunkStart[chunks]);
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t chunk) {
@@ -712,7 +712,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const
   if (total > options.maxLeaves)
     throw LimitError("the spacing needs " + formatCount(double(total)) + " octree leaves, more than the limit " +
                      formatCount(double(options.maxLeaves)) + "; coarsen the spacing or raise the point limit");
-  reserveLarge(leaves_, total);
+  reservePopulated(leaves_, total);
   leaves_.resize(total);
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t k) {

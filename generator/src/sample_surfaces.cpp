@@ -550,7 +550,7 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
   // copied and faulted in fresh pages again and again: 12 of the filter's 63 ms at 10^6 seeds).
   std::vector<std::size_t> at(tiles.size() + 1, 0);
   for (std::size_t t = 0; t < tiles.size(); ++t) at[t + 1] = at[t] + tiles[t].points.size();
-  reserveLarge(out.seeds.points, at.back());
+  reservePopulated(out.seeds.points, at.back());
   out.seeds.points.resize(at.back());
   out.seeds.spacing.resize(at.back());
   out.surface.resize(at.back());
@@ -624,7 +624,10 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t k) {
       std::vector<Candidate>& buffer = buffers.local();
-      if (buffer.capacity() == 0) reserveLarge(buffer, perWorker);
+      if (buffer.capacity() == 0) {
+        reserveLarge(buffer, perWorker);
+        populatePages(buffer.data(), perWorker / 4 * sizeof(Candidate));  // the estimate's share
+      }
       const std::size_t start = buffer.size();
       PatchSampler sampler(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
       sampler.refine(patches[tasks[k].patch], tasks[k].cell, buffer, nullptr, 0);

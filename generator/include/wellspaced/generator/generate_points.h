@@ -107,8 +107,8 @@ template <int D, class Point>
 SeedReceiver<D> seedVectorsReceiver(std::vector<Point>& points, std::vector<double>& spacing) {
   SeedReceiver<D> into;
   into.prepare = [&points, &spacing](std::size_t total) {
-    reserveLarge(points, total);
-    reserveLarge(spacing, total);
+    reservePopulated(points, total);
+    reservePopulated(spacing, total);
     points.resize(total);
     spacing.resize(total);
   };
