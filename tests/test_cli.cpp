@@ -189,6 +189,29 @@ TEST_F(Cli, ReportCountsTheLatticeTilesOfAUniformCube) {
   const auto r = nlohmann::json::parse(readFile(report));
   EXPECT_GT(r["filter"]["lattice_tiles"].get<double>(), 0.9 * r["filter"]["tiles"].get<double>());
   EXPECT_GT(r["filter"]["lattice_candidates"].get<double>(), 0.9 * r["candidates"].get<double>());
+  EXPECT_EQ(r["filter"]["gap_filling"], "one_blocker");  // the default
+}
+
+TEST_F(Cli, TwoBlockerGapFillingIsReportedAndAddsGapSeeds) {
+  // A graded scene: its gaps filled with one blocker, then two.
+  auto gapSeeds = [&](const std::string& generator, const char* expectedMode) {
+    const fs::path scene = write("graded.json", R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,1]}},
+        "spacing": {"point": {"at": [0.5, 0.5, 0.5], "size": 0.01, "grading": 0.3}}, "generator": )" +
+                                                       generator + "}");
+    const fs::path report = dir_ / "r.json";
+    EXPECT_EQ(run("generate " + scene.string() + " -q -o " + (dir_ / "s.ply").string() + " --report " +
+                  report.string())
+                  .code,
+              0);
+    const auto r = nlohmann::json::parse(readFile(report));
+    EXPECT_EQ(r["filter"]["gap_filling"], expectedMode);
+    return r["filter"]["gap_seeds"].get<double>();
+  };
+  const double one = gapSeeds(R"({"gap_filling": "one_blocker"})", "one_blocker");
+  const double two = gapSeeds(R"({"gap_filling": "two_blockers"})", "two_blockers");
+  EXPECT_GT(one, 0);
+  EXPECT_GT(two, one);
+  EXPECT_EQ(gapSeeds(R"({"gap_filling": "off"})", "off"), 0);
 }
 
 TEST_F(Cli, PlyIsReadByAnIndependentReader) {

@@ -762,7 +762,7 @@ void expectSameGeneration(const PointGenerationResult<D>& want, const PointGener
 /// and 2 threads.
 template <int D>
 void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
-  std::uint64_t manyBlocks = 0;
+  std::uint64_t manyBlocks = 0, twoBlockerGapSeeds = 0;
   for (std::uint64_t s = firstSeed; s < firstSeed + 6; ++s) {
     SCOPED_TRACE("scene seed " + std::to_string(s));
     Run<D> run = runScene<D>(s, cap, 2, 3 + s);
@@ -778,8 +778,15 @@ void compareStreamedOnRandomScenes(std::uint64_t firstSeed, double cap) {
       expectSameGeneration(run.result, streamed);
       manyBlocks += streamed.stats.blocks >= 8;
     }
+    // The gap filling with two blockers too, in small blocks.
+    o.gapFilling = GapFilling::TwoBlockers;
+    o.threads = 2;
+    const PointGenerationResult<D> twoBlockers = generateWellSpacedPoints(*run.domain, *run.field, run.scale, o);
+    expectSameGeneration(twoBlockers, generateStreamed(*run.domain, *run.field, run.scale, o));
+    twoBlockerGapSeeds += twoBlockers.stats.gapSeeds;
   }
   EXPECT_GE(manyBlocks, 6u) << "too few scenes cut into many blocks";
+  EXPECT_GT(twoBlockerGapSeeds, 0u);
 }
 
 /// The gap filling leaves fewer points free (no seed conflicts with them: a maximal set of all

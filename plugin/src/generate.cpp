@@ -129,6 +129,7 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
   Report report;
   report.seed = options.seed ? *options.seed : scene.generator.seed;
   report.threads = options.threads;
+  report.gapFilling = scene.generator.gapFilling;
   report.beta = scene.generator.beta;
   const SpacingField<D>& field = *geometry.spacing;
   report.formula = field.describe();

@@ -64,6 +64,7 @@ std::string reportToJson(const Report& r) {
                  {"tiles", g.tiles},
                  {"lattice_tiles", g.latticeTiles},
                  {"lattice_candidates", g.latticeCandidates},
+                 {"gap_filling", gapFillingName(r.gapFilling)},
                  {"gap_seeds", g.gapSeeds},
                  // Thread seconds summed over the workers: drawing and ordering the candidates,
                  // loading the neighbours' seeds, the greedy selection, the gap filling.

@@ -31,6 +31,16 @@ enum class GapFilling {
   TwoBlockers  ///< also those with two, projected out of both disks in turn
 };
 
+/// The scene file's name of a mode (generator.gap_filling): "off", "one_blocker", "two_blockers".
+inline const char* gapFillingName(GapFilling mode) {
+  switch (mode) {
+    case GapFilling::Off: return "off";
+    case GapFilling::OneBlocker: return "one_blocker";
+    case GapFilling::TwoBlockers: return "two_blockers";
+  }
+  return "";
+}
+
 struct PointGenerationOptions {
   std::uint64_t seed = 1;      ///< the same seed gives the same points for any thread count
   int oversampling = 2;        ///< L: L^D stratified candidates per octree leaf
