@@ -1105,7 +1105,8 @@ TEST(SortDistinctKeys, SortsAsStdSortDoes) {
 }
 
 // The buckets' strike-out answers what the conflict test answers for every candidate, and counts
-// the strikes (up to 2) and keeps the first striker as a brute force does: graded candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
+// the strikes (up to 3) and keeps the first two strikers as a brute force does: graded
+// candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
 // to round, seeds inside and around them, above and below their g, and a third at a candidate's
 // conflict distance, give or take rounding.
 template <int D>
