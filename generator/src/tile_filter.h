@@ -224,7 +224,8 @@ class TileFilter {
 
   /// @brief The tiles of leaves (sorted in Morton order, e.g. a tree's or a block's): the runs of
   /// leaves under one node of the tile level, in Morton order.
-  /// @throw LimitError if a tile would hold 2^32 candidates or more
+  /// @throw LimitError if a tile would hold 2^31 candidates or more (their ids, and those of its
+  ///        seeds and halo, keep the top bit for kHaloStriker and kTwoBlockers)
   std::vector<Tile> tilesOf(const OctreeLeaves& leaves) const {
     std::vector<Tile> tiles;
     const int tileShift = D * (kMaxTreeLevel - tileLevel_);
@@ -237,9 +238,9 @@ class TileFilter {
     }
     if (!tiles.empty()) tiles.back().leafEnd = leaves.size();
     for (const Tile& t : tiles)
-      if (double(t.leafEnd - t.leafBegin) * cellsPerLeaf_ >= 4294967296.0)
+      if (double(t.leafEnd - t.leafBegin) * cellsPerLeaf_ >= 2147483648.0)
         throw LimitError("a filter tile holds " + formatCount(double(t.leafEnd - t.leafBegin) * cellsPerLeaf_) +
-                         " candidates, more than 2^32; the spacing varies too much for one tile");
+                         " candidates, more than 2^31; the spacing varies too much for one tile");
     return tiles;
   }
 
@@ -538,7 +539,8 @@ class TileFilter {
       const SpacedPoint<D> c = candidateAt(id);
       Vec<D> y;
       if (entry & kTwoBlockers) {
-        if (!moveOutOfDisks(c, twoBlockersOf(id), y) || squaredNorm(y - c.x) > kTwoBlockersMove * kTwoBlockersMove * c.g * c.g) continue;
+        if (!moveOutOfDisks(c, twoBlockersOf(id), y)) continue;
+        if (squaredNorm(y - c.x) > kTwoBlockersMove * kTwoBlockersMove * c.g * c.g) continue;
       } else {
         const SpacedPoint<D> q = blockerOf(id);
         const Vec<D> away = c.x - q.x;
@@ -857,7 +859,7 @@ class TileFilter {
   static constexpr double kTwoBlockersMove = 0.5;
   /// Rounds of moveOutOfDisks' projections.
   static constexpr int kProjectionRounds = 4;
-  /// fillGaps' mark of a candidate with two blockers (in its id's top bit: ids are below 2^31).
+  /// fillGaps' mark of a candidate with two blockers (in its id's top bit: tilesOf keeps ids below 2^31).
   static constexpr std::uint32_t kTwoBlockers = std::uint32_t{1} << 31;
   /// A monotone approximation of log2 (exact at powers of two, within 0.09): the exponent and
   /// the mantissa's fraction.
