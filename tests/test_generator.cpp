@@ -1105,7 +1105,8 @@ TEST(SortDistinctKeys, SortsAsStdSortDoes) {
 }
 
 // The buckets' strike-out answers what the conflict test answers for every candidate, and counts
-// the strikes (up to 3) and keeps the first two strikers as a brute force does: graded
+// the strikes (up to 3), keeps the first two strikers and marks deep strikes (within half the
+// conflict distance) as a brute force does: graded
 // candidates (g over up to 3 octaves, so several classes; clustered in part) reused from round
 // to round, seeds inside and around them, above and below their g, and a third at a candidate's
 // conflict distance, give or take rounding.
@@ -1114,7 +1115,7 @@ void checkBucketStrikes(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   CandidateBuckets<D> buckets;
-  int conflicts = 0, twice = 0, thrice = 0, borderline = 0, classes = 0;
+  int conflicts = 0, twice = 0, thrice = 0, deepStrikes = 0, borderline = 0, classes = 0;
   for (int round = 0; round < 40; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     const double gTop = 0.01 + 0.2 * u(rng), octaves = 3 * u(rng);
@@ -1130,7 +1131,7 @@ void checkBucketStrikes(std::uint64_t seed) {
       gLow = std::min(gLow, candidates[i].g);
     }
     classes += int(std::log2(gTop / gLow)) + 1;
-    buckets.reset(candidates.data(), candidates.size(), gTop, true);
+    buckets.reset(candidates.data(), candidates.size(), gTop, true, 0.5);
     for (std::size_t i = 0; i < candidates.size(); ++i) {  // each candidate in its slot
       const SpacedPoint<D> at = buckets.at(buckets.slotOf(std::uint32_t(i)));
       ASSERT_EQ(at.x, candidates[i].x) << "candidate " << i;
@@ -1138,6 +1139,7 @@ void checkBucketStrikes(std::uint64_t seed) {
     }
     std::vector<int> strikes(candidates.size(), 0);
     std::vector<std::uint32_t> striker(candidates.size(), 0), secondStriker(candidates.size(), 0);
+    std::vector<char> deep(candidates.size(), 0);
     for (std::uint32_t strike = 0; strike < 60; ++strike) {
       SpacedPoint<D> s;
       s.g = gTop * (0.05 + 2 * u(rng));
@@ -1163,6 +1165,10 @@ void checkBucketStrikes(std::uint64_t seed) {
           strikes[i] = std::min(strikes[i] + 1, 3);
           twice += strikes[i] == 2;
           thrice += strikes[i] == 3;
+          if (d2 < m2 * 0.25) {
+            deepStrikes += !deep[i];
+            deep[i] = 1;
+          }
         }
         borderline += std::abs(d2 - m2) < 1e-9 * m2;
         const std::uint32_t slot = buckets.slotOf(std::uint32_t(i));
@@ -1174,14 +1180,17 @@ void checkBucketStrikes(std::uint64_t seed) {
         if (strikes[i] > 1) {
           ASSERT_EQ(buckets.secondStrikerAt(slot), secondStriker[i]) << "strike " << strike << ", candidate " << i;
         }
+        ASSERT_EQ(buckets.deepAt(slot), deep[i] != 0) << "strike " << strike << ", candidate " << i;
       }
     }
   }
-  std::printf("bucket strikes D=%d: %d struck, %d twice, %d thrice, %d at the conflict distance, %d classes in 40 rounds\n",
-              D, conflicts, twice, thrice, borderline, classes);
+  std::printf(
+      "bucket strikes D=%d: %d struck, %d twice, %d thrice, %d deep, %d at the conflict distance, %d classes in 40 rounds\n",
+      D, conflicts, twice, thrice, deepStrikes, borderline, classes);
   EXPECT_GT(conflicts, 2000);
   EXPECT_GT(twice, 1000);
   EXPECT_GT(thrice, 1000);
+  EXPECT_GT(deepStrikes, 1000);
   EXPECT_GT(borderline, 300);
   EXPECT_GT(classes, 60);  // more than one class per round on average
 }

@@ -31,8 +31,11 @@ class CandidateBuckets {
   /// @brief Lay out n candidates (length units, g > 0), all live.
   /// @param gTop an upper bound of their g
   /// @param secondStrikers whether to keep each candidate's second striker too (secondStrikerAt)
-  void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop, bool secondStrikers) {
+  /// @param deepFraction a strike is deep (deepAt) where the candidate lies within this fraction
+  ///        of the conflict distance of the seed
+  void reset(const SpacedPoint<D>* candidates, std::size_t n, double gTop, bool secondStrikers, double deepFraction) {
     secondStrikers_ = secondStrikers;
+    deepShare2_ = deepFraction * deepFraction;
     for (const int k : active_) classes_[std::size_t(k)].gMax = 0;  // gMax 0: no candidate yet
     active_.clear();
     classOf_.resize(n);
@@ -120,7 +123,14 @@ class CandidateBuckets {
     return c;
   }
   /// How many seeds struck out the candidate in this slot: 0, 1, 2 or 3 (3 or more).
-  int strikesAt(std::uint32_t slot) const { return strikes_[slot]; }
+  int strikesAt(std::uint32_t slot) const { return strikes_[slot] & kCountBits; }
+  /// Whether a strike of the candidate in this slot was deep: conflictDistance2 <
+  /// conflictRadius2 * deepFraction^2 (reset's).
+  bool deepAt(std::uint32_t slot) const { return strikes_[slot] >> kDeepBit; }
+  /// strikesAt and deepAt in one byte: the count in its low two bits, deep in bit kDeepBit.
+  std::uint8_t strikeStateAt(std::uint32_t slot) const { return strikes_[slot]; }
+  static constexpr std::uint8_t kCountBits = 3;
+  static constexpr int kDeepBit = 2;
   /// The id (strikeOut's) of the first seed that struck out the candidate in this slot, if it
   /// was struck.
   std::uint32_t strikerAt(std::uint32_t slot) const { return striker_[slot]; }
@@ -195,11 +205,12 @@ class CandidateBuckets {
     for (std::uint32_t s = first; s < last; ++s) {
       Vec<D> p;
       for (int a = 0; a < D; ++a) p[a] = coordinates_[a][s];
-      const bool conflict = conflictDistance2(seed.x, p) < conflictRadius2(seed.g, spacing_[s]);
-      const std::uint8_t n = strikes_[s];
-      striker_[s] = conflict && n == 0 ? id : striker_[s];
-      if (secondStrikers_) secondStriker_[s] = conflict && n == 1 ? id : secondStriker_[s];
-      strikes_[s] = std::uint8_t(n + (conflict && n < 3));
+      const double d2 = conflictDistance2(seed.x, p), m2 = conflictRadius2(seed.g, spacing_[s]);
+      const bool conflict = d2 < m2;
+      const std::uint8_t n = strikes_[s], count = n & kCountBits;
+      striker_[s] = conflict && count == 0 ? id : striker_[s];
+      if (secondStrikers_) secondStriker_[s] = conflict && count == 1 ? id : secondStriker_[s];
+      strikes_[s] = std::uint8_t((n + (conflict && count < 3)) | (d2 < m2 * deepShare2_ ? 1 << kDeepBit : 0));
     }
   }
 
@@ -227,6 +238,7 @@ class CandidateBuckets {
     const bool keepSecond = secondStrikers_;
     const __m128i ids = _mm_set1_epi32(int(id));
     const __m256d g = _mm256_set1_pd(seed.g);
+    const __m256d deepShare2 = _mm256_set1_pd(deepShare2_);
     for (std::uint32_t s = first; s < last; s += 4) {
       const std::uint32_t lanes = std::min(last - s, 4u);
       const __m256i valid = _mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes), _mm256_setr_epi64x(0, 1, 2, 3));
@@ -238,14 +250,18 @@ class CandidateBuckets {
       const __m256d other = _mm256_maskload_pd(spacing + s, valid);  // seed.g < g ? seed.g : g, squared
       const __m256d m = _mm256_blendv_pd(other, g, _mm256_cmp_pd(g, other, _CMP_LT_OQ));
       // A masked lane loads g = 0: m = 0, and d2 < 0 never holds.
-      const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m, m), _CMP_LT_OQ));
-      // The 4 lanes' counts as the bytes of a word (each 0 to 3: both low bits set means 3).
+      const __m256d m2 = _mm256_mul_pd(m, m);
+      const int conflict = _mm256_movemask_pd(_mm256_cmp_pd(d2, m2, _CMP_LT_OQ));
+      const int deep = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(m2, deepShare2), _CMP_LT_OQ));
+      // The 4 lanes' states as the bytes of a word: counts 0 to 3 in the low two bits (both set
+      // means 3), and the deep bit.
       std::uint32_t n;
       std::memcpy(&n, strikes + s, sizeof n);
       const std::uint32_t hit = kLaneBytes[conflict];
       const std::uint32_t firstHit = hit & ~(n | (n >> 1)) & 0x01010101u;  // struck now for the first time
       const std::uint32_t secondHit = hit & n & ~(n >> 1) & 0x01010101u;  // for the second time
       n += hit & ~(n & (n >> 1)) & 0x01010101u;
+      n |= kLaneBytes[deep] << kDeepBit;
       std::memcpy(strikes + s, &n, sizeof n);
       const __m128i firstLanes = _mm_cmpgt_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(firstHit))), _mm_setzero_si128());
       _mm_maskstore_epi32(reinterpret_cast<int*>(striker + s), firstLanes, ids);
@@ -276,10 +292,11 @@ class CandidateBuckets {
   std::array<std::vector<double>, D> coordinates_;  ///< of the candidates by slot
   std::vector<double> spacing_;                     ///< their g
   std::vector<std::uint32_t> slotOf_;    ///< of candidate i
-  std::vector<std::uint8_t> strikes_;    ///< of slot s: 0 to 3 (3 or more)
+  std::vector<std::uint8_t> strikes_;    ///< of slot s: the count (0 to 3, 3 or more) and the deep bit
   std::vector<std::uint32_t> striker_;   ///< of slot s: the id of its first striker
   std::vector<std::uint32_t> secondStriker_;  ///< of slot s: the id of its second striker (if kept)
   bool secondStrikers_ = false;              ///< whether reset asked for second strikers
+  double deepShare2_ = 0;                    ///< reset's deepFraction, squared
 };
 
 }  // namespace wellspaced

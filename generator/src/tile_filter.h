@@ -403,13 +403,13 @@ class TileFilter {
         tile, tileBox, haloWidth, seedsOf, scratch, work, t0,
         [&] {
           buckets.reset(scratch.drawn.data(), scratch.drawn.size(), haloWidth,
-                        gapFilling_ == GapFilling::TwoBlockers);
+                        gapFilling_ == GapFilling::TwoBlockers, kGapDepth);
         },
         [&](std::uint32_t i) { return buckets.slotOf(i); }, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](const std::vector<SpacedPoint<D>>& halo) {
           for (std::uint32_t i = 0; i < halo.size(); ++i) buckets.strikeOut(halo[i], kHaloStriker | i);
         },
-        [&](std::uint32_t slot) { return buckets.strikesAt(slot) == 0; },
+        [&](std::uint32_t slot) { return buckets.strikeStateAt(slot) == 0; },
         [&](std::uint32_t slot) {
           scratch.chosen[slot] = 1;
           buckets.strikeOut(scratch.accepted.back(), std::uint32_t(scratch.accepted.size() - 1));
@@ -492,15 +492,17 @@ class TileFilter {
           [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; });
     }
     const CandidateBuckets<D>& buckets = scratch.buckets;
-    // The candidates struck once or twice and not chosen (a candidate never struck was chosen),
-    // in order, gathered without a branch (the branch's misses cost more than the gathering).
+    // The candidates struck once (or twice) and not chosen (a candidate never struck was
+    // chosen), in order, gathered without a branch (the branch's misses cost more than the
+    // gathering). Those struck deep are left out: pushIntoGaps would drop them (the same test).
     scratch.pushable.resize(scratch.order.size());
     std::size_t pushable = 0;
+    // States (count | deep bit) 1 and, with two blockers, 2.
     const unsigned mostBlockers = twoBlockers ? 2 : 1;
     for (const std::uint32_t slot : scratch.order) {
-      const int strikes = buckets.strikesAt(slot);
-      scratch.pushable[pushable] = slot | (strikes == 2 ? kTwoBlockers : 0);
-      pushable += (unsigned(strikes - 1) < mostBlockers) & !scratch.chosen[slot];
+      const unsigned state = buckets.strikeStateAt(slot);
+      scratch.pushable[pushable] = slot | (state == 2 ? kTwoBlockers : 0);
+      pushable += (state - 1 < mostBlockers) & !scratch.chosen[slot];
     }
     scratch.pushable.resize(pushable);
     const auto seedOf = [&](std::uint32_t striker) {
@@ -543,10 +545,10 @@ class TileFilter {
         if (squaredNorm(y - c.x) > kTwoBlockersMove * kTwoBlockersMove * c.g * c.g) continue;
       } else {
         const SpacedPoint<D> q = blockerOf(id);
+        if (deepIn(q, c)) continue;
         const Vec<D> away = c.x - q.x;
         const double length = norm(away);
         if (!(length > 0)) continue;
-        if (length < kGapDepth * std::min(c.g, q.g)) continue;
         y = q.x + (std::min(c.g, q.g) * (1 + kGapPush) / length) * away;
       }
       if (!tileBox.contains(y)) continue;
@@ -564,6 +566,12 @@ class TileFilter {
     return added;
   }
 
+  /// Whether candidate c lies deeper than kGapDepth of the conflict distance in seed q's disk:
+  /// the buckets' test of a deep strike (CandidateBuckets::deepAt), to the bit.
+  static bool deepIn(const SpacedPoint<D>& q, const SpacedPoint<D>& c) {
+    return conflictDistance2(q.x, c.x) < conflictRadius2(q.g, c.g) * (kGapDepth * kGapDepth);
+  }
+
   /// @brief A point y near candidate c outside the conflict disks of both blockers (radius
   /// min(g(c), g(q)), a hair more): c projected onto the border of each disk it is in, in turn,
   /// for up to kProjectionRounds rounds, the blockers taken in a fixed order of theirs (the
@@ -573,7 +581,7 @@ class TileFilter {
     std::array<double, 2> radius;
     for (int k = 0; k < 2; ++k) {
       radius[k] = std::min(c.g, blockers[k].g);
-      if (!(squaredNorm(c.x - blockers[k].x) >= kGapDepth * kGapDepth * radius[k] * radius[k])) return false;
+      if (deepIn(blockers[k], c)) return false;
     }
     if (std::tie(blockers[1].x.c, blockers[1].g) < std::tie(blockers[0].x.c, blockers[0].g)) {
       std::swap(blockers[0], blockers[1]);
