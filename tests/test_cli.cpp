@@ -212,6 +212,19 @@ TEST_F(Cli, TwoBlockerGapFillingIsReportedAndAddsGapSeeds) {
   EXPECT_GT(one, 0);
   EXPECT_GT(two, one);
   EXPECT_EQ(gapSeeds(R"({"gap_filling": "off"})", "off"), 0);
+  // The option overrides the scene's key.
+  const fs::path report = dir_ / "r.json";
+  ASSERT_EQ(run("generate " + (dir_ / "graded.json").string() + " -q --gap-filling two_blockers -o " +
+                (dir_ / "s.ply").string() + " --report " + report.string())
+                .code,
+            0);
+  const auto r = nlohmann::json::parse(readFile(report));
+  EXPECT_EQ(r["filter"]["gap_filling"], "two_blockers");
+  EXPECT_EQ(r["filter"]["gap_seeds"].get<double>(), two);
+  const auto bad = run("generate " + (dir_ / "graded.json").string() + " -q --gap-filling three -o " +
+                       (dir_ / "s.ply").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--gap-filling"), std::string::npos) << bad.err;
 }
 
 TEST_F(Cli, PlyIsReadByAnIndependentReader) {

@@ -1,4 +1,5 @@
 // wellspaced generate SCENE.json -o OUT.{xyz,ply} [--stream] [--report R.json] [--seed N] [--threads N]
+//                     [--gap-filling MODE]
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -16,6 +17,7 @@ namespace {
 struct GenerateArgs {
   std::string scene, output, report;
   std::optional<std::uint64_t> seed;
+  std::optional<std::string> gapFilling;
   int threads = 0;
   std::uint64_t maxPoints = GenerateOptions{}.maxPoints;
   bool quiet = false;
@@ -25,6 +27,10 @@ struct GenerateArgs {
 int runGenerate(const GenerateArgs& a) {
   seedFormatFor(a.output);  // refuse a bad output name before any work
   Scene scene = loadScene(a.scene);
+  if (a.gapFilling) {  // the option's check admits these names only
+    for (const GapFilling mode : {GapFilling::Off, GapFilling::OneBlocker, GapFilling::TwoBlockers})
+      if (*a.gapFilling == gapFillingName(mode)) scene.generator.gapFilling = mode;
+  }
   TerminalProgress progress(!a.quiet);
   GenerateOptions options;
   options.seed = a.seed;
@@ -51,6 +57,10 @@ Runner addGenerateCommand(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "output seeds: .xyz or .ply")->required();
   cmd->add_option("--report", args->report, "write the report (JSON) here");
   cmd->add_option("--seed", args->seed, "random seed (overrides the scene's generator.seed)");
+  cmd->add_option("--gap-filling", args->gapFilling,
+                  "one_blocker, two_blockers (better quality, slower) or off (overrides the scene's "
+                  "generator.gap_filling)")
+      ->check(CLI::IsMember({"one_blocker", "two_blockers", "off"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-points", args->maxPoints, "refuse scenes that need more points (default 1e8)")
       ->check(CLI::PositiveNumber);
