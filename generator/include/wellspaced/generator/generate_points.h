@@ -23,8 +23,8 @@ using ProgressFn = std::function<void(const std::string& phase, double fraction)
 /// nothing conflicts with it there. Off gives the plain maximal independent set of the
 /// candidates. bench/run's graded scene, seeds 1-7, OneBlocker -> TwoBlockers: 244.0k -> 254.7k
 /// seeds, radius-edge p99 1.046 -> 1.034, max 1.28-1.38 -> 1.26-1.32, the gap filling's thread
-/// seconds 0.065 -> 0.182 (the process 0.32 -> 0.38 s); with sizes halved, seed 1: p99 1.058 ->
-/// 1.051, max 1.328 -> 1.313, the process 1.12 -> 1.37 s.
+/// seconds 0.063 -> 0.168 (the process 0.32 -> 0.38 s); with sizes halved, seeds 1-5: p99 1.058
+/// -> 1.051, max 1.328-1.372 -> 1.295-1.340, the process 1.12 -> 1.32 s.
 enum class GapFilling {
   Off,
   OneBlocker,  ///< candidates with one blocker, pushed along blocker -> candidate
