@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "terminal_progress.h"
@@ -24,13 +25,17 @@ struct GenerateArgs {
   bool stream = false;
 };
 
+std::vector<std::string> gapFillingNames() {
+  std::vector<std::string> names;
+  for (const auto& [mode, name] : kGapFillingNames) names.push_back(name);
+  return names;
+}
+
 int runGenerate(const GenerateArgs& a) {
   seedFormatFor(a.output);  // refuse a bad output name before any work
   Scene scene = loadScene(a.scene);
-  if (a.gapFilling) {  // the option's check admits these names only
-    for (const GapFilling mode : {GapFilling::Off, GapFilling::OneBlocker, GapFilling::TwoBlockers})
-      if (*a.gapFilling == gapFillingName(mode)) scene.generator.gapFilling = mode;
-  }
+  // The option's check admits the names only.
+  if (a.gapFilling) scene.generator.gapFilling = *gapFillingNamed(*a.gapFilling);
   TerminalProgress progress(!a.quiet);
   GenerateOptions options;
   options.seed = a.seed;
@@ -60,7 +65,7 @@ Runner addGenerateCommand(CLI::App& app) {
   cmd->add_option("--gap-filling", args->gapFilling,
                   "one_blocker, two_blockers (better quality, slower) or off (overrides the scene's "
                   "generator.gap_filling)")
-      ->check(CLI::IsMember({"one_blocker", "two_blockers", "off"}));
+      ->check(CLI::IsMember(gapFillingNames()));
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-points", args->maxPoints, "refuse scenes that need more points (default 1e8)")
       ->check(CLI::PositiveNumber);

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -504,10 +505,10 @@ Scene parseScene(const std::string& text, const std::string& file) {
     }
     if (g.has("gap_filling")) {
       const Node f = g.child("gap_filling");
-      if (f.json() == "one_blocker") scene.generator.gapFilling = GapFilling::OneBlocker;
-      else if (f.json() == "two_blockers") scene.generator.gapFilling = GapFilling::TwoBlockers;
-      else if (f.json() == "off") scene.generator.gapFilling = GapFilling::Off;
-      else f.expected("\"one_blocker\", \"two_blockers\" or \"off\"");
+      const std::optional<GapFilling> mode =
+          f.json().is_string() ? gapFillingNamed(f.json().get<std::string>()) : std::nullopt;
+      if (!mode) f.expected("\"one_blocker\", \"two_blockers\" or \"off\"");
+      scene.generator.gapFilling = *mode;
     }
   }
   if (root.has("grid")) {

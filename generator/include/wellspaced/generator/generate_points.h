@@ -4,9 +4,12 @@
 ///        the conflict graph ||p - q|| < min(g(p), g(q)): a g-spaced (2 + alpha_g)-sample.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wellspaced/csg/csg_tree.h"
@@ -31,14 +34,22 @@ enum class GapFilling {
   TwoBlockers  ///< also those with two, projected out of both disks in turn
 };
 
-/// The scene file's name of a mode (generator.gap_filling): "off", "one_blocker", "two_blockers".
+/// The modes with their names in scene files (generator.gap_filling) and on the command line.
+constexpr std::array<std::pair<GapFilling, const char*>, 3> kGapFillingNames = {
+    {{GapFilling::OneBlocker, "one_blocker"}, {GapFilling::TwoBlockers, "two_blockers"}, {GapFilling::Off, "off"}}};
+
+/// The name of a mode (kGapFillingNames).
 inline const char* gapFillingName(GapFilling mode) {
-  switch (mode) {
-    case GapFilling::Off: return "off";
-    case GapFilling::OneBlocker: return "one_blocker";
-    case GapFilling::TwoBlockers: return "two_blockers";
-  }
+  for (const auto& [m, name] : kGapFillingNames)
+    if (m == mode) return name;
   return "";
+}
+
+/// The mode of a name (kGapFillingNames), if it is one.
+inline std::optional<GapFilling> gapFillingNamed(const std::string& name) {
+  for (const auto& [mode, n] : kGapFillingNames)
+    if (name == n) return mode;
+  return std::nullopt;
 }
 
 struct PointGenerationOptions {
