@@ -476,15 +476,17 @@ class TileFilter {
     const bool twoBlockers = gapFilling_ == GapFilling::TwoBlockers;
     if (!strikeSelection_) {
       // The candidates with one or two blockers among the halo's and the selection's seeds (its
-      // grid holds both; the gaps' go into ownSeeds).
+      // grid holds both; the gaps' go into ownSeeds), in no blocker's disk deep (deepIn).
       scratch.blockers.resize(2 * scratch.drawn.size());
       scratch.pushable.clear();
       for (const std::uint32_t i : scratch.order) {
         if (scratch.chosen[i]) continue;
+        const SpacedPoint<D>& x = scratch.drawn[i];
         SpacedPoint<D>* found = &scratch.blockers[2 * i];
-        const int blockers = scratch.seeds.collectConflicts(scratch.drawn[i].x, scratch.drawn[i].g, found, 2);
-        if (blockers == 1 || (blockers == 2 && twoBlockers))
-          scratch.pushable.push_back(i | (blockers == 2 ? kTwoBlockers : 0));
+        const int blockers = scratch.seeds.collectConflicts(x.x, x.g, found, 2);
+        if (!(blockers == 1 || (blockers == 2 && twoBlockers))) continue;
+        if (deepIn(found[0], x) || (blockers == 2 && deepIn(found[1], x))) continue;
+        scratch.pushable.push_back(i | (blockers == 2 ? kTwoBlockers : 0));
       }
       return pushIntoGaps(
           tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
@@ -492,9 +494,9 @@ class TileFilter {
           [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; });
     }
     const CandidateBuckets<D>& buckets = scratch.buckets;
-    // The candidates struck once (or twice) and not chosen (a candidate never struck was
-    // chosen), in order, gathered without a branch (the branch's misses cost more than the
-    // gathering). Those struck deep are left out: pushIntoGaps would drop them (the same test).
+    // The candidates struck once (or twice), none of the strikes deep, and not chosen (a
+    // candidate never struck was chosen), in order, gathered without a branch (the branch's
+    // misses cost more than the gathering).
     scratch.pushable.resize(scratch.order.size());
     std::size_t pushable = 0;
     // States (count | deep bit) 1 and, with two blockers, 2.
@@ -519,7 +521,8 @@ class TileFilter {
   /// @brief fillGaps' moves, each candidate in priority order: out of the disk of its one blocker
   /// along blocker -> candidate, or out of the disks of its two blockers (moveOutOfDisks).
   /// @param ids the candidates with one or two blockers among the halo's and the selection's
-  ///        seeds, in order (the selection's ids: see selectGreedily; kTwoBlockers set for two)
+  ///        seeds, deep in neither's disk (deepIn), in order (the selection's ids: see
+  ///        selectGreedily; kTwoBlockers set for two)
   /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
   ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
@@ -542,10 +545,8 @@ class TileFilter {
       Vec<D> y;
       if (entry & kTwoBlockers) {
         if (!moveOutOfDisks(c, twoBlockersOf(id), y)) continue;
-        if (squaredNorm(y - c.x) > kTwoBlockersMove * kTwoBlockersMove * c.g * c.g) continue;
       } else {
         const SpacedPoint<D> q = blockerOf(id);
-        if (deepIn(q, c)) continue;
         const Vec<D> away = c.x - q.x;
         const double length = norm(away);
         if (!(length > 0)) continue;
@@ -566,8 +567,9 @@ class TileFilter {
     return added;
   }
 
-  /// Whether candidate c lies deeper than kGapDepth of the conflict distance in seed q's disk:
-  /// the buckets' test of a deep strike (CandidateBuckets::deepAt), to the bit.
+  /// Whether candidate c lies deeper than kGapDepth of the conflict distance in seed q's disk
+  /// (the gap filling does not move it): the buckets' test of a deep strike
+  /// (CandidateBuckets::deepAt), to the bit.
   static bool deepIn(const SpacedPoint<D>& q, const SpacedPoint<D>& c) {
     return conflictDistance2(q.x, c.x) < conflictRadius2(q.g, c.g) * (kGapDepth * kGapDepth);
   }
@@ -575,14 +577,10 @@ class TileFilter {
   /// @brief A point y near candidate c outside the conflict disks of both blockers (radius
   /// min(g(c), g(q)), a hair more): c projected onto the border of each disk it is in, in turn,
   /// for up to kProjectionRounds rounds, the blockers taken in a fixed order of theirs (the
-  /// same y from either selection). Fails where c lies deeper than kGapDepth in a disk, as one
-  /// blocker's push does, or where the rounds do not leave both disks.
+  /// same y from either selection). Fails where the rounds do not leave both disks or y ends
+  /// farther than kTwoBlockersMove g(c) from c.
   static bool moveOutOfDisks(const SpacedPoint<D>& c, std::array<SpacedPoint<D>, 2> blockers, Vec<D>& y) {
-    std::array<double, 2> radius;
-    for (int k = 0; k < 2; ++k) {
-      radius[k] = std::min(c.g, blockers[k].g);
-      if (deepIn(blockers[k], c)) return false;
-    }
+    std::array<double, 2> radius{std::min(c.g, blockers[0].g), std::min(c.g, blockers[1].g)};
     if (std::tie(blockers[1].x.c, blockers[1].g) < std::tie(blockers[0].x.c, blockers[0].g)) {
       std::swap(blockers[0], blockers[1]);
       std::swap(radius[0], radius[1]);
@@ -600,7 +598,7 @@ class TileFilter {
         y = blockers[k].x + (radius[k] * (1 + kGapPush) / std::sqrt(length2)) * away;
         moved = true;
       }
-      if (!moved) return true;
+      if (!moved) return squaredNorm(y - c.x) <= kTwoBlockersMove * kTwoBlockersMove * c.g * c.g;
     }
     return false;
   }
