@@ -22,9 +22,10 @@ namespace wellspaced {
 /// each class in a grid of buckets of half its largest g, a bucket's candidates contiguous and
 /// a row of buckets along axis 0 too. A seed strikes out the candidates it conflicts with by
 /// scanning, in each class near it, the buckets within min(seed.g, the class's largest g) of it:
-/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 3) and keeps the
-/// id of its first striker: a candidate struck out by one or two seeds alone may be moved out of
-/// their disks (TileFilter's gap filling).
+/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 3), keeps the id
+/// of its first striker (and on request its second) and whether a strike was deep: a candidate
+/// struck out by one or two seeds alone, deep in neither's disk, may be moved out of their disks
+/// (TileFilter's gap filling).
 template <int D>
 class CandidateBuckets {
  public:

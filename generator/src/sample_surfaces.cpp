@@ -620,13 +620,14 @@ SurfaceSeeds sampleSurfaces(const CsgDomain<3>& domain, const SpacingField<3>& f
   std::vector<TaskCandidates> taskCandidates(tasks.size());
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   tbb::enumerable_thread_specific<std::vector<Candidate>> buffers;
-  const std::size_t perWorker = std::size_t(4 * out.estimatedCells / double(arena.max_concurrency())) + 1024;
+  const std::size_t expectedPerWorker = std::size_t(out.estimatedCells / double(arena.max_concurrency()));
+  const std::size_t perWorker = 4 * expectedPerWorker + 1024;
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t k) {
       std::vector<Candidate>& buffer = buffers.local();
       if (buffer.capacity() == 0) {
         reserveLarge(buffer, perWorker);
-        populatePages(buffer.data(), perWorker / 4 * sizeof(Candidate));  // the estimate's share
+        populatePages(buffer.data(), expectedPerWorker * sizeof(Candidate));
       }
       const std::size_t start = buffer.size();
       PatchSampler sampler(domain, field, scale, eps, options, out.estimatedCells, cellsSoFar);
