@@ -137,14 +137,7 @@ Decided<kPrimitive> nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   return decided<kPrimitive>(0, -1);
 }
 
-/// primitiveDistance at a batch of points (CsgDomain::signedBounds).
-template <int D>
-void primitiveDistances(const CsgNode<D>& p, const typename CsgDomain<D>::Batch& x,
-                        std::array<double, CsgDomain<D>::kBatch>& out) {
-  for (int i = 0; i < CsgDomain<D>::kBatch; ++i) out[i] = primitiveDistance(p, x[i]);
-}
-
-/// nodeValue<false> at a batch of points.
+/// nodeValue<false> at a batch of points (CsgDomain::signedBounds).
 template <int D>
 void nodeValues(const CsgNode<D>& node, const typename CsgDomain<D>::Batch& x,
                 std::array<double, CsgDomain<D>::kBatch>& out) {
@@ -153,7 +146,7 @@ void nodeValues(const CsgNode<D>& node, const typename CsgDomain<D>::Batch& x,
   switch (node.op) {
     case CsgOp::Box:
     case CsgOp::Sphere:
-      primitiveDistances(node, x, out);
+      for (int i = 0; i < n; ++i) out[i] = primitiveDistance(node, x[i]);
       return;
     case CsgOp::Union:
       out.fill(std::numeric_limits<double>::infinity());
