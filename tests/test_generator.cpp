@@ -16,6 +16,7 @@
 #include "wellspaced/generator/sample_sharp_features.h"
 #include "../generator/src/candidate_buckets.h"
 #include "../generator/src/candidate_lattice.h"
+#include "../generator/src/code_index.h"
 #include "../generator/src/seed_index.h"
 #include "../generator/src/sort_distinct_keys.h"
 
@@ -546,6 +547,9 @@ void compareWithReference(std::uint64_t sceneSeed, double cap, int L, bool steep
   EXPECT_TRUE(sameLeaves(BalancedOctree<D>(domain, lowerBound, o).leaves(), reference.leaves)) << "lower bound only";
   o.rootSide = 0;
   for (const OctreeLeaf& leaf : fast.leaves()) ASSERT_GE(int(leaf.level), fast.coarsestLeafLevel());
+  int shallowest = kMaxTreeLevel;
+  for (const OctreeLeaf& leaf : fast.leaves()) shallowest = std::min(shallowest, int(leaf.level));
+  EXPECT_EQ(fast.shallowestLeafLevel(), shallowest);
 
   for (int level = 1; level <= std::min(fast.coarsestLeafLevel(), D == 3 ? 2 : 3); ++level) {
     OctreeLeaves joined;
@@ -1077,6 +1081,44 @@ void checkLatticeStrikes(std::uint64_t seed) {
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "lattice strike: expected a reach in [0, 3] cells, got 4");
+  }
+}
+
+TEST(CodeIndex, GroupsItemsByCodeAsABruteForceScanDoes) {
+  // Both layouts: codes over a range small beside the items (the dense table) and over a range
+  // far beyond them (the sorted items), with empty codes, repeated codes and lookups past the
+  // range; each against the items of the code by a scan, in ascending order.
+  std::mt19937_64 rng(53);
+  for (int t = 0; t < 200; ++t) {
+    const std::size_t n = std::size_t(rng() % 3000);
+    const std::uint64_t codes = t % 2 == 0 ? 1 + rng() % 4096 : (std::uint64_t{1} << 40) + rng() % 1000;
+    std::vector<std::uint64_t> codeOf(n);
+    // Few distinct codes, so that most lookups hit items: drawn from a small random set.
+    std::vector<std::uint64_t> palette(1 + rng() % 64);
+    for (std::uint64_t& c : palette) c = rng() % codes;
+    for (std::uint64_t& c : codeOf) c = palette[rng() % palette.size()];
+    const CodeIndex index(n, codes, [&](std::size_t i) { return codeOf[i]; });
+    EXPECT_EQ(index.dense(), t % 2 == 0);
+    std::vector<std::uint64_t> asked = palette;
+    for (int k = 0; k < 20; ++k) asked.push_back(rng() % codes);
+    asked.push_back(codes);
+    asked.push_back(codes + 12345);
+    for (const std::uint64_t code : asked) {
+      std::vector<std::uint32_t> expected;
+      for (std::size_t i = 0; i < n; ++i)
+        if (codeOf[i] == code) expected.push_back(std::uint32_t(i));
+      const auto [first, last] = index.itemsOf(code);
+      ASSERT_EQ(std::vector<std::uint32_t>(first, last), expected) << "code " << code << ", trial " << t;
+    }
+  }
+}
+
+TEST(CodeIndex, RefusesACodeOutOfItsRange) {
+  try {
+    CodeIndex(3, 10, [](std::size_t i) { return std::uint64_t(5 * i); });
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "CodeIndex: code 10 of item 2 is not below the range 10");
   }
 }
 

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "code_index.h"
 #include "tile_filter.h"
 #include "wellspaced/generator/octree.h"
 
@@ -56,9 +57,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   // 2. Tiles: nodes of one level (see planTiles), each filtered once its neighbours of lower
   // colour are.
   t0 = std::chrono::steady_clock::now();
-  int minLeafLevel = kMaxTreeLevel;
-  for (const auto& leaf : leaves) minLeafLevel = std::min(minLeafLevel, int(leaf.level));
-  const TilePlan plan = planTiles(domain, field, scale, tree->rootSide(), leaves.size(), minLeafLevel, L);
+  const TilePlan plan = planTiles(domain, field, scale, tree->rootSide(), leaves.size(), tree->shallowestLeafLevel(), L);
   stats.maxSpacing = plan.maxSpacing;
   stats.tileLevel = plan.level;
 
@@ -66,10 +65,10 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
                              options.gapFilling);
   const std::vector<Tile> tiles = filter.tilesOf(leaves);
   stats.tiles = tiles.size();
+  const CodeIndex tileByCode(tiles.size(), filter.tileCodes(), [&](std::size_t t) { return tiles[t].code; });
   auto tileIndexOf = [&](std::uint64_t code) -> long {
-    auto it = std::lower_bound(tiles.begin(), tiles.end(), code,
-                               [](const Tile& t, std::uint64_t c) { return t.code < c; });
-    return it != tiles.end() && it->code == code ? long(it - tiles.begin()) : -1;
+    const auto [first, last] = tileByCode.itemsOf(code);
+    return first != last ? long(*first) : -1;
   };
   std::vector<TileSeeds<D>> seeds(tiles.size());
   // The neighbours' seeds, of the colours filtered before.

@@ -714,24 +714,33 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const
                      formatCount(double(options.maxLeaves)) + "; coarsen the spacing or raise the point limit");
   reservePopulated(leaves_, total);
   leaves_.resize(total);
+  // The shallowest leaf level on the way (the tile plan needs it: a pass over the leaves took 14
+  // ms of the 10^7 cube's filter, on one thread).
+  std::atomic<int> shallowest{kMaxTreeLevel};
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t k) {
       const Item& item = items[k];
       OctreeLeaf* out = leaves_.data() + offset[k];
+      int itemShallowest = kMaxTreeLevel;
       auto leaf = [&](int level, std::uint64_t code, bool inside) {
         *out++ = {code << (D * (kMaxTreeLevel - level)), std::uint64_t(level), inside};
+        itemShallowest = std::min(itemShallowest, level);
       };
       if (item.subtree < 0) {
         leaf(item.level, item.code, item.inside);
-        return;
+      } else {
+        std::array<std::size_t, kMaxTreeLevel + 2> at{};
+        for (int l = item.level + 1; l <= deepest; ++l)
+          at[l] = lowerBound(levels[l], item.code << (D * (l - item.level)));
+        auto none = [](std::size_t) {};
+        walk(walk, item.level, std::size_t(item.subtree), kMaxTreeLevel + 1, leaf, none, at);
       }
-      std::array<std::size_t, kMaxTreeLevel + 2> at{};
-      for (int l = item.level + 1; l <= deepest; ++l)
-        at[l] = lowerBound(levels[l], item.code << (D * (l - item.level)));
-      auto none = [](std::size_t) {};
-      walk(walk, item.level, std::size_t(item.subtree), kMaxTreeLevel + 1, leaf, none, at);
+      for (int seen = shallowest.load(std::memory_order_relaxed);
+           itemShallowest < seen && !shallowest.compare_exchange_weak(seen, itemShallowest, std::memory_order_relaxed);) {
+      }
     });
   });
+  stats_.shallowestLeafLevel = leaves_.empty() ? 0 : shallowest.load();
   std::uint64_t splits = 0;
   for (const auto& l : levels) splits += l.size();
   stats_.internalNodes = splits;

@@ -22,6 +22,7 @@
 
 #include "candidate_buckets.h"
 #include "candidate_lattice.h"
+#include "code_index.h"
 #include "format_count.h"
 #include "seed_index.h"
 #include "stratified_cells.h"
@@ -217,9 +218,7 @@ class TileFilter {
         rootSide_(rootSide), seedHash_(mix64(seed)), fixed_(fixed),
         tileLevel_(tileLevel), strikeSelection_(strikeSelection), gapFilling_(gapFilling) {
     cellsPerLeaf_ = cellsPerLeaf<D>(oversampling);
-    fixedByTile_.resize(fixed.points.size());
-    for (std::uint32_t i = 0; i < fixed.points.size(); ++i) fixedByTile_[i] = {tileOf(fixed.points[i]), i};
-    std::sort(fixedByTile_.begin(), fixedByTile_.end());
+    fixedByTile_ = CodeIndex(fixed.points.size(), tileCodes(), [&](std::size_t i) { return tileOf(fixed.points[i]); });
   }
 
   /// @brief The tiles of leaves (sorted in Morton order, e.g. a tree's or a block's): the runs of
@@ -243,6 +242,9 @@ class TileFilter {
                          " candidates, more than 2^31; the spacing varies too much for one tile");
     return tiles;
   }
+
+  /// The range of the tiles' codes: 2^(D tile level).
+  std::uint64_t tileCodes() const { return std::uint64_t{1} << (D * tileLevel_); }
 
   /// The parity class of the tile with this code: tiles of one colour are filtered independently.
   static int colourOf(std::uint64_t code) { return parityClass<D>(code); }
@@ -781,9 +783,9 @@ class TileFilter {
     const int firstBelow = std::max(0, int(std::floor(2 - slabs - 1e-6)) + 1);
     const int lastAbove = std::min(2, int(std::ceil(slabs + 1e-6)) - 1);
     forEachAdjacentCell<D>(tileLevel_, tile.code, [&](int step, std::uint64_t code) {
-      for (auto it = std::lower_bound(fixedByTile_.begin(), fixedByTile_.end(), std::make_pair(code, 0u));
-           it != fixedByTile_.end() && it->first == code; ++it)
-        if (halo.contains(fixed_.points[it->second])) out.push_back({fixed_.points[it->second], fixed_.spacing[it->second]});
+      const auto [first, last] = fixedByTile_.itemsOf(code);
+      for (const std::uint32_t* i = first; i != last; ++i)
+        if (halo.contains(fixed_.points[*i])) out.push_back({fixed_.points[*i], fixed_.spacing[*i]});
       if (step == kSelfStep<D> || colourOf(code) > tile.colour) return;
       const TileSeeds<D>* neighbour = seedsOf(code);
       if (!neighbour) return;
@@ -890,7 +892,7 @@ class TileFilter {
   int tileLevel_;
   bool strikeSelection_;
   GapFilling gapFilling_;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> fixedByTile_;  ///< (tile code, fixed seed)
+  CodeIndex fixedByTile_;  ///< the fixed seeds by the code of their tile
 };
 
 

@@ -81,6 +81,7 @@ struct OctreeStats {
   std::uint64_t blockBalanceSplits = 0;
   std::uint64_t blockUnresolvedLeaves = 0;
   int depth = 0;                       ///< deepest leaf level
+  int shallowestLeafLevel = 0;         ///< the level of the largest leaves
   int coarsestLeafLevel = 0;           ///< every leaf is at this level or deeper
   double secondsSplit = 0;             ///< the split rule (bounds and classification)
   double secondsBalance = 0;
@@ -139,6 +140,8 @@ class BalancedOctree {
   /// Leaves created by the balance step (beyond those the split rule made).
   std::uint64_t balanceSplits() const { return stats_.balanceSplits; }
   int depth() const { return stats_.depth; }
+  /// The level of the largest leaves (0 for a tree without leaves).
+  int shallowestLeafLevel() const { return stats_.shallowestLeafLevel; }
   /// Every leaf is at this level or deeper: g's upper bound over the root box is below the split
   /// threshold of every coarser level. Blocks (OctreeOptions::blockLevel) go up to this level.
   int coarsestLeafLevel() const { return stats_.coarsestLeafLevel; }
