@@ -23,6 +23,12 @@ target_link_libraries(wellspaced_plugin
   PUBLIC wellspaced_generator wellspaced_fields wellspaced_csg
   PRIVATE wellspaced_cgal nlohmann_json::nlohmann_json fmt::fmt PNG::PNG)
 
-add_executable(wellspaced cli/main.cpp cli/command_generate.cpp cli/command_mesh.cpp cli/command_check.cpp
+# The tool, wellspaced-cli, and what users run, wellspaced: a static launcher that starts it with
+# malloc on transparent huge pages (see cli/launcher.c). Building `wellspaced` builds both.
+add_executable(wellspaced_cli cli/main.cpp cli/command_generate.cpp cli/command_mesh.cpp cli/command_check.cpp
   cli/command_poisson.cpp cli/command_plummer.cpp cli/command_field.cpp)
-target_link_libraries(wellspaced PRIVATE wellspaced_plugin CLI11::CLI11 fmt::fmt)
+target_link_libraries(wellspaced_cli PRIVATE wellspaced_plugin CLI11::CLI11 fmt::fmt)
+set_target_properties(wellspaced_cli PROPERTIES OUTPUT_NAME wellspaced-cli)
+add_executable(wellspaced cli/launcher.c)
+target_link_options(wellspaced PRIVATE -static)
+add_dependencies(wellspaced wellspaced_cli)

@@ -35,6 +35,41 @@ TEST_F(Cli, HelpAndVersion) {
   EXPECT_NE(gh.out.find("--quiet"), std::string::npos);
 }
 
+/// The launcher (WELLSPACED_CLI) copied into the test's folder, beside a stand-in for the tool
+/// that prints its arguments and GLIBC_TUNABLES, run with these tunables set (or none).
+Outcome launchStandIn(const fs::path& dir, const char* tunables, const std::string& args) {
+  fs::copy_file(WELLSPACED_CLI, dir / "wellspaced", fs::copy_options::overwrite_existing);
+  const fs::path standIn = dir / "wellspaced-cli";
+  std::ofstream(standIn) << "#!/bin/sh\nprintf 'args:'\nfor a in \"$@\"; do printf ' [%s]' \"$a\"; done\n"
+                            "echo\necho \"tunables: $GLIBC_TUNABLES\"\nexit 3\n";
+  fs::permissions(standIn, fs::perms::owner_all);
+  const fs::path out = dir / "out.txt", err = dir / "err.txt";
+  const std::string env = tunables ? std::string("GLIBC_TUNABLES='") + tunables + "' " : "env -u GLIBC_TUNABLES ";
+  const int status =
+      std::system((env + (dir / "wellspaced").string() + " " + args + " >" + out.string() + " 2>" + err.string()).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readFile(out), readFile(err)};
+}
+
+TEST_F(Cli, LauncherStartsTheToolOnHugePagesWithItsArguments) {
+  Outcome o = launchStandIn(dir_, nullptr, "generate 'a b' -o x.ply");
+  EXPECT_EQ(o.code, 3);  // the tool's
+  EXPECT_EQ(o.out, "args: [generate] [a b] [-o] [x.ply]\ntunables: glibc.malloc.hugetlb=1\n");
+  o = launchStandIn(dir_, "glibc.malloc.check=0", "--version");
+  EXPECT_EQ(o.out, "args: [--version]\ntunables: glibc.malloc.check=0:glibc.malloc.hugetlb=1\n");
+  o = launchStandIn(dir_, "glibc.malloc.hugetlb=0", "--version");  // the user's setting wins
+  EXPECT_EQ(o.out, "args: [--version]\ntunables: glibc.malloc.hugetlb=0\n");
+}
+
+TEST_F(Cli, LauncherWithoutTheToolSaysWhichFileIsMissing) {
+  const fs::path alone = dir_ / "alone";
+  fs::create_directories(alone);
+  fs::copy_file(WELLSPACED_CLI, alone / "wellspaced");
+  const fs::path err = dir_ / "err.txt";
+  const int status = std::system(((alone / "wellspaced").string() + " --version 2>" + err.string()).c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1);
+  EXPECT_EQ(readFile(err), "wellspaced: cannot run " + (alone / "wellspaced-cli").string() + " (No such file or directory)\n");
+}
+
 TEST_F(Cli, BadSceneExitsWithOneNamesTheFileAndWritesNothing) {
   const fs::path scene = write("bad.json", R"({"domain": {"sphere": {"center": [0,0,0], "radius": -1}},
                                                "spacing": {"constant": 0.1}})");
