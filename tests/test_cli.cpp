@@ -224,7 +224,7 @@ TEST_F(Cli, ReportCountsTheLatticeTilesOfAUniformCube) {
   const auto r = nlohmann::json::parse(readFile(report));
   EXPECT_GT(r["filter"]["lattice_tiles"].get<double>(), 0.9 * r["filter"]["tiles"].get<double>());
   EXPECT_GT(r["filter"]["lattice_candidates"].get<double>(), 0.9 * r["candidates"].get<double>());
-  EXPECT_EQ(r["filter"]["gap_filling"], "one_blocker");  // the default
+  EXPECT_EQ(r["filter"]["gap_filling"], "two_blockers");  // the default
 }
 
 TEST_F(Cli, TwoBlockerGapFillingIsReportedAndAddsGapSeeds) {

@@ -228,11 +228,11 @@ TEST(SceneFeatureSize, NodeAndGeneratorKeysParse) {
   const Scene s = parseScene(R"({"domain": {"box": {"min": [0,0,0], "max": [1,1,0.1]}},
       "spacing": {"min": [{"constant": 0.5}, {"scale": {"by": 2, "field":
                           {"feature_size": {"size": 0.004, "grading": 0.3}}}}]},
-      "generator": {"conform": false, "boundary_ratio": 2.5, "gap_filling": "two_blockers"}})",
+      "generator": {"conform": false, "boundary_ratio": 2.5, "gap_filling": "one_blocker"}})",
                              "fs.json");
   EXPECT_FALSE(s.generator.conform);
   EXPECT_EQ(s.generator.boundaryRatio, 2.5);
-  EXPECT_EQ(s.generator.gapFilling, GapFilling::TwoBlockers);
+  EXPECT_EQ(s.generator.gapFilling, GapFilling::OneBlocker);
   const auto& f = *s.geometry3.spacing;
   EXPECT_TRUE(f.usesFeatureSize());
   EXPECT_FALSE(f.usesBoundary());
@@ -242,7 +242,7 @@ TEST(SceneFeatureSize, NodeAndGeneratorKeysParse) {
       "spacing": {"feature_size": {"size": 0.01, "fraction": 1}}, "generator": {"conform": true}})",
                              "fs.json");
   EXPECT_TRUE(t.generator.conform);
-  EXPECT_EQ(t.generator.gapFilling, GapFilling::OneBlocker);
+  EXPECT_EQ(t.generator.gapFilling, GapFilling::TwoBlockers);  // the default
   EXPECT_EQ(t.geometry3.spacing->describe(), "feature_size(size 0.01, fraction 1, grading 1)");
 }
 

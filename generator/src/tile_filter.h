@@ -490,10 +490,18 @@ class TileFilter {
         if (deepIn(found[0], x) || (blockers == 2 && deepIn(found[1], x))) continue;
         scratch.pushable.push_back(i | (blockers == 2 ? kTwoBlockers : 0));
       }
+      const std::size_t selected = scratch.accepted.size();
       return pushIntoGaps(
           tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
           [&](std::uint32_t i) { return scratch.blockers[2 * i]; },
-          [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; });
+          [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; },
+          [&](std::uint32_t entry) {
+            const SpacedPoint<D>& c = scratch.drawn[entry & ~kTwoBlockers];
+            for (std::size_t k = selected; k < scratch.accepted.size(); ++k)
+              if (inConflict(scratch.accepted[k], c.x, c.g)) return true;
+            return false;
+          },
+          [](const SpacedPoint<D>&) {});
     }
     const CandidateBuckets<D>& buckets = scratch.buckets;
     // The candidates struck once (or twice), none of the strikes deep, and not chosen (a
@@ -512,12 +520,19 @@ class TileFilter {
     const auto seedOf = [&](std::uint32_t striker) {
       return striker & kHaloStriker ? scratch.halo[striker & ~kHaloStriker] : scratch.accepted[striker];
     };
+    // A gap's seed strikes out the candidates in its disk (its id unused: no gap filling follows),
+    // which then count one strike more than when they were gathered (see pushIntoGaps).
+    CandidateBuckets<D>& struck = scratch.buckets;
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot) { return seedOf(buckets.strikerAt(slot)); },
         [&](std::uint32_t slot) {
           return std::array<SpacedPoint<D>, 2>{seedOf(buckets.strikerAt(slot)), seedOf(buckets.secondStrikerAt(slot))};
-        });
+        },
+        [&](std::uint32_t entry) {
+          return buckets.strikesAt(entry & ~kTwoBlockers) != (entry & kTwoBlockers ? 2 : 1);
+        },
+        [&](const SpacedPoint<D>& gapSeed) { struck.strikeOut(gapSeed, 0); });
   }
 
   /// @brief fillGaps' moves, each candidate in priority order: out of the disk of its one blocker
@@ -531,17 +546,30 @@ class TileFilter {
   /// @param blockerOf blockerOf(id) -> SpacedPoint<D>: the blocker of a candidate with one
   /// @param twoBlockersOf twoBlockersOf(id) -> std::array<SpacedPoint<D>, 2>: the blockers of a
   ///        candidate with two (in any order)
+  /// @param inGapSeedsDisk inGapSeedsDisk(entry) -> bool: whether the entry's candidate
+  ///        conflicts with a seed added here before it (with two blockers, such candidates
+  ///        are not moved)
+  /// @param onAdded onAdded(seed): with two blockers, called with each seed added, before the
+  ///        next entry
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
-  template <class CandidateAt, class BlockerOf, class TwoBlockersOf>
+  template <class CandidateAt, class BlockerOf, class TwoBlockersOf, class InGapSeedsDisk, class Added>
   std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
-                             const BlockerOf& blockerOf, const TwoBlockersOf& twoBlockersOf) const {
+                             const BlockerOf& blockerOf, const TwoBlockersOf& twoBlockersOf,
+                             const InGapSeedsDisk& inGapSeedsDisk, const Added& onAdded) const {
     // The tile's own seeds first: most points that conflict do so with them.
     const auto conflicts = [&](const Vec<D>& y, double gy) {
       return scratch.ownSeeds.conflicts(y, gy) || scratch.seeds.conflicts(y, gy);
     };
     std::uint64_t added = 0;
+    // With two blockers, a candidate in the disk of a gap's seed is not moved: it would mostly
+    // land in that disk or next to it (measured on bench/run's graded scene with sizes halved,
+    // 5 interleaved runs, medians: the gap filling's thread seconds 0.699 -> 0.600, the process
+    // 1.307 -> 1.238 s, 171,187 -> 168,707 gap seeds; with one blocker, 0.257 -> 0.266 for 1.2%
+    // fewer gap seeds: the strikes cost more than the moves they save).
+    const bool skipsCovered = gapFilling_ == GapFilling::TwoBlockers;
     for (const std::uint32_t entry : ids) {
+      if (skipsCovered && added > 0 && inGapSeedsDisk(entry)) continue;
       const std::uint32_t id = entry & ~kTwoBlockers;
       const SpacedPoint<D> c = candidateAt(id);
       Vec<D> y;
@@ -564,6 +592,7 @@ class TileFilter {
       if (conflicts(y, gy)) continue;
       scratch.ownSeeds.insert(y, gy);
       scratch.accepted.push_back({y, gy});
+      if (skipsCovered) onAdded(scratch.accepted.back());
       ++added;
     }
     return added;

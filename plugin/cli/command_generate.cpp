@@ -63,8 +63,8 @@ Runner addGenerateCommand(CLI::App& app) {
   cmd->add_option("--report", args->report, "write the report (JSON) here");
   cmd->add_option("--seed", args->seed, "random seed (overrides the scene's generator.seed)");
   cmd->add_option("--gap-filling", args->gapFilling,
-                  "one_blocker, two_blockers (better quality, slower) or off (overrides the scene's "
-                  "generator.gap_filling)")
+                  "two_blockers (the default), one_blocker (faster, worse radius-edge ratios) or off "
+                  "(overrides the scene's generator.gap_filling)")
       ->check(CLI::IsMember(gapFillingNames()));
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-points", args->maxPoints, "refuse scenes that need more points (default 1e8)")

@@ -31,7 +31,7 @@ struct GeneratorSettings {
   /// c >= 1: boundary seeds use g_b = g / c, which is (alpha_g / c)-Lipschitz (the paper's 4.4)
   double boundaryRatio = 1;
   /// how tiles where g varies fill the gaps of their greedy selection (see GapFilling)
-  GapFilling gapFilling = GapFilling::OneBlocker;
+  GapFilling gapFilling = GapFilling::TwoBlockers;
 };
 
 struct GridSettings {

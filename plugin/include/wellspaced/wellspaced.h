@@ -85,7 +85,7 @@ struct Report {
   std::uint64_t gridBytes = 0;
   std::uint64_t seed = 0;
   int threads = 0;
-  GapFilling gapFilling = GapFilling::OneBlocker;  ///< the scene's generator.gap_filling
+  GapFilling gapFilling = GapFilling::TwoBlockers;  ///< the scene's generator.gap_filling
   std::string formula;         ///< the spacing formula, as understood
   std::vector<PlummerTermReport> plummer;  ///< one per `plummer` term, in the order of the file
   /// Whether the formula has a `feature_size` term, and what that means, in one sentence.

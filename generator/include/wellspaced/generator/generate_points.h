@@ -27,7 +27,10 @@ using ProgressFn = std::function<void(const std::string& phase, double fraction)
 /// candidates. bench/run's graded scene, seeds 1-7, OneBlocker -> TwoBlockers: 244.0k -> 254.7k
 /// seeds, radius-edge p99 1.046 -> 1.034, max 1.28-1.38 -> 1.26-1.32, the gap filling's thread
 /// seconds 0.063 -> 0.168 (the process 0.32 -> 0.38 s); with sizes halved, seeds 1-5: p99 1.058
-/// -> 1.051, max 1.328-1.372 -> 1.295-1.340, the process 1.12 -> 1.32 s.
+/// -> 1.051, max 1.328-1.372 -> 1.295-1.340, the process 1.12 -> 1.32 s. TwoBlockers is the
+/// default: with its candidates in a gap's seed's disk left unmoved (pushIntoGaps) it costs
+/// 0.308 -> 0.356 s on the graded scene and 1.04 -> 1.24 s with sizes halved (1.06 million
+/// seeds/s), for max <= 1.35 on every seed tried (OneBlocker: 1.384 on seed 4).
 enum class GapFilling {
   Off,
   OneBlocker,  ///< candidates with one blocker, pushed along blocker -> candidate
@@ -67,7 +70,7 @@ struct PointGenerationOptions {
   /// points. Off only to compare the two.
   bool strikeSelection = true;
   /// How tiles where g varies fill the gaps their greedy selection leaves (GapFilling).
-  GapFilling gapFilling = GapFilling::OneBlocker;
+  GapFilling gapFilling = GapFilling::TwoBlockers;
   ProgressFn progress;         ///< optional progress callback (main thread only)
 };
 
