@@ -503,7 +503,7 @@ class TileFilter {
           },
           [](const SpacedPoint<D>&) {});
     }
-    const CandidateBuckets<D>& buckets = scratch.buckets;
+    CandidateBuckets<D>& buckets = scratch.buckets;
     // The candidates struck once (or twice), none of the strikes deep, and not chosen (a
     // candidate never struck was chosen), in order, gathered without a branch (the branch's
     // misses cost more than the gathering).
@@ -522,7 +522,6 @@ class TileFilter {
     };
     // A gap's seed strikes out the candidates in its disk (its id unused: no gap filling follows),
     // which then count one strike more than when they were gathered (see pushIntoGaps).
-    CandidateBuckets<D>& struck = scratch.buckets;
     return pushIntoGaps(
         tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot) { return seedOf(buckets.strikerAt(slot)); },
@@ -532,7 +531,7 @@ class TileFilter {
         [&](std::uint32_t entry) {
           return buckets.strikesAt(entry & ~kTwoBlockers) != (entry & kTwoBlockers ? 2 : 1);
         },
-        [&](const SpacedPoint<D>& gapSeed) { struck.strikeOut(gapSeed, 0); });
+        [&](const SpacedPoint<D>& gapSeed) { buckets.strikeOut(gapSeed, 0); });
   }
 
   /// @brief fillGaps' moves, each candidate in priority order: out of the disk of its one blocker
