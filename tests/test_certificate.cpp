@@ -124,6 +124,14 @@ class CertificateTest : public ::testing::Test {
     EXPECT_NEAR(c.quality.radiusEdgeMedian, o.medianRe, 1e-9);
     EXPECT_NEAR(c.quality.radiusEdgeP99, o.p99Re, 1e-9);
     EXPECT_NEAR(c.quality.radiusEdgeMax, o.maxRe, 1e-6 * o.maxRe);  // relative: ill-conditioned when huge
+    // The worst tet: its vertices' shortest edge, and the circumsphere through all four.
+    const auto& w = c.quality.worstTet;
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 4; ++i)
+      for (int k = i + 1; k < 4; ++k) shortest = std::min(shortest, test::dist(pts[w.vertices[i]], pts[w.vertices[k]]));
+    EXPECT_DOUBLE_EQ(w.shortestEdge, shortest);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(test::dist(pts[w.vertices[i]], w.circumcenter), w.circumradius, 1e-9 * w.circumradius);
+    EXPECT_DOUBLE_EQ(w.circumradius / w.shortestEdge, c.quality.radiusEdgeMax);
     // acos (the oracle) loses precision near 0 degrees: 1e-5 degrees covers it.
     EXPECT_NEAR(c.quality.dihedralMin, o.minDihedral, 1e-5);
     EXPECT_NEAR(c.quality.dihedralP1, o.p1Dihedral, 1e-5);

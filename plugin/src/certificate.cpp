@@ -193,8 +193,10 @@ DelaunayQuality delaunayQuality(const TetMesh& delaunay, const CsgDomain<3>& dom
     minDihedral[t] = minDihedralDegrees(a, b, c, d);
   });
   std::vector<double> centerInside;
+  std::size_t worst = n;
   for (std::size_t t = 0; t < n; ++t) {
     if (where[t] & 1) {
+      if (worst == n || radiusEdge[t] > radiusEdge[worst]) worst = t;
       q.radiusEdge.push_back(radiusEdge[t]);
       q.minDihedral.push_back(minDihedral[t]);
       q.slivers += minDihedral[t] < sliverDegrees;
@@ -205,6 +207,14 @@ DelaunayQuality delaunayQuality(const TetMesh& delaunay, const CsgDomain<3>& dom
       q.outsideCenterTets += !(where[t] & 2);
     }
     q.maxOutsideDepth = std::max(q.maxOutsideDepth, depth[t]);
+  }
+  if (worst < n) {
+    const auto& v = delaunay.tets[worst];
+    const Point3 &a = delaunay.vertices[v[0]], &b = delaunay.vertices[v[1]], &c = delaunay.vertices[v[2]],
+                 &d = delaunay.vertices[v[3]];
+    const Circumsphere s = circumsphere(a, b, c, d);
+    q.worstTet = {{std::uint32_t(v[0]), std::uint32_t(v[1]), std::uint32_t(v[2]), std::uint32_t(v[3])},
+                  Point3{s.center[0], s.center[1], s.center[2]}, s.radius, shortestEdge(a, b, c, d)};
   }
   q.centerInsideTets = centerInside.size();
   tbb::parallel_sort(centerInside.begin(), centerInside.end());
@@ -381,6 +391,11 @@ std::string certificateToJson(const Certificate& c) {
       {"tets", q.tets},
       {"interior_tets", q.interiorTets},
       {"radius_edge", {{"median", q.radiusEdgeMedian}, {"p99", q.radiusEdgeP99}, {"max", q.radiusEdgeMax}}},
+      {"worst_tet",
+       {{"vertices", q.worstTet.vertices},
+        {"circumcenter", q.worstTet.circumcenter},
+        {"circumradius", q.worstTet.circumradius},
+        {"shortest_edge", q.worstTet.shortestEdge}}},
       {"dihedral_degrees", {{"min", q.dihedralMin}, {"p1", q.dihedralP1}}},
       {"slivers", q.slivers},
       {"sliver_degrees", q.sliverDegrees},

@@ -80,6 +80,12 @@ struct DelaunayQuality {
   double maxOutsideDepth = 0;              ///< max signedBound(circumcenter) / circumradius over all tets (<= 1)
   std::uint64_t centerInsideTets = 0;      ///< tets whose circumcenter lies in the domain
   double centerInsideRadiusEdgeP99 = 0, centerInsideRadiusEdgeMax = 0;  ///< over those
+  /// The interior tet of the largest radius-edge ratio (where a set's quality is worst).
+  struct WorstTet {
+    std::array<std::uint32_t, 4> vertices{};  ///< indices into the tetrahedralized points
+    Point3 circumcenter{0, 0, 0};
+    double circumradius = 0, shortestEdge = 0;  ///< length units; their ratio is radiusEdgeMax
+  } worstTet;
   std::vector<double> radiusEdge;          ///< per interior tet, in tet order (for histograms)
   std::vector<double> minDihedral;         ///< per interior tet, degrees
 };
