@@ -30,9 +30,9 @@ using ProgressFn = std::function<void(const std::string& phase, double fraction)
 /// -> 1.051, max 1.328-1.372 -> 1.295-1.340, the process 1.12 -> 1.32 s. TwoBlockers is the
 /// default: with its candidates in a gap's seed's disk left unmoved (pushIntoGaps) it costs
 /// 0.308 -> 0.356 s on the graded scene and 1.04 -> 1.24 s with sizes halved (1.06 million
-/// seeds/s), for max <= 1.35 on seeds 1-12 of the graded scene (OneBlocker: 1.384 and 1.380 on
-/// seeds 4 and 5) and on 7 of seeds 1-8 with sizes halved (seed 6: 1.386, OneBlocker 1.323 there
-/// but 1.372 on seed 3).
+/// seeds/s), for max <= 1.35 on seeds 1-12 of the graded scene (OneBlocker: 1.384, 1.380, 1.361
+/// on seeds 4, 5, 12) and on 7 of seeds 1-8 with sizes halved (seed 6: 1.386, OneBlocker 1.323
+/// there but 1.372 on seed 3).
 enum class GapFilling {
   Off,
   OneBlocker,  ///< candidates with one blocker, pushed along blocker -> candidate
