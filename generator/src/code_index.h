@@ -66,7 +66,7 @@ class CodeIndex {
   std::pair<const std::uint32_t*, const std::uint32_t*> itemsOf(std::uint64_t code) const {
     const std::uint32_t* items = items_.data();
     if (!start_.empty()) {
-      if (code + 1 >= start_.size()) return {items, items};
+      if (code >= start_.size() - 1) return {items, items};
       return {items + start_[std::size_t(code)], items + start_[std::size_t(code) + 1]};
     }
     const auto first = std::lower_bound(codes_.begin(), codes_.end(), code);

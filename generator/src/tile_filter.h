@@ -579,7 +579,7 @@ class TileFilter {
         const Vec<D> away = c.x - q.x;
         const double length = norm(away);
         if (!(length > 0)) continue;
-        y = q.x + (std::min(c.g, q.g) * (1 + kGapPush) / length) * away;
+        y = ontoDiskBorder(q.x, std::min(c.g, q.g), away, length);
       }
       if (!tileBox.contains(y)) continue;
       // A conflict at a lower bound of g(y) is one at g(y) (the conflict radius grows with g);
@@ -595,6 +595,12 @@ class TileFilter {
       ++added;
     }
     return added;
+  }
+
+  /// The point at `away` (of this length) from a disk's centre, moved radially onto the disk's
+  /// border, a hair outside (kGapPush): the one move of both gap fillings.
+  static Vec<D> ontoDiskBorder(const Vec<D>& centre, double radius, const Vec<D>& away, double length) {
+    return centre + (radius * (1 + kGapPush) / length) * away;
   }
 
   /// Whether candidate c lies deeper than kGapDepth of the conflict distance in seed q's disk
@@ -625,7 +631,7 @@ class TileFilter {
         // just projected there).
         if (length2 >= radius[k] * radius[k] * (1 + kGapPush)) continue;
         if (!(length2 > 0)) return false;
-        y = blockers[k].x + (radius[k] * (1 + kGapPush) / std::sqrt(length2)) * away;
+        y = ontoDiskBorder(blockers[k].x, radius[k], away, std::sqrt(length2));
         moved = true;
       }
       if (!moved) return squaredNorm(y - c.x) <= kTwoBlockersMove * kTwoBlockersMove * c.g * c.g;

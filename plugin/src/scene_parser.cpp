@@ -54,6 +54,14 @@ std::string joinKeys(std::initializer_list<const char*> keys) {
   return s;
 }
 
+/// The gap filling modes' names as a message lists them: "one_blocker", "two_blockers" or "off".
+std::string quotedGapFillingNames() {
+  std::string s;
+  for (std::size_t i = 0; i < kGapFillingNames.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == kGapFillingNames.size() ? " or " : ", ") + ("\"" + std::string(kGapFillingNames[i].second) + "\"");
+  return s;
+}
+
 /// A JSON value with its path, raising InputError with that path.
 class Node {
  public:
@@ -507,7 +515,7 @@ Scene parseScene(const std::string& text, const std::string& file) {
       const Node f = g.child("gap_filling");
       const std::optional<GapFilling> mode =
           f.json().is_string() ? gapFillingNamed(f.json().get<std::string>()) : std::nullopt;
-      if (!mode) f.expected("\"one_blocker\", \"two_blockers\" or \"off\"");
+      if (!mode) f.expected(quotedGapFillingNames());
       scene.generator.gapFilling = *mode;
     }
   }
