@@ -180,24 +180,56 @@ class CandidateBuckets {
     return std::uint32_t(std::clamp(t, 0.0, double(c.size[a] - 1)));
   }
 
-  /// The buckets [lo, hi] of the class, a row along axis 0 (contiguous slots) at a time.
+  /// @brief The buckets [lo, hi] of the class, a row along axis 0 (contiguous slots) at a time,
+  /// rows that follow each other in the slots as one range (a class a few buckets wide is one
+  /// range per plane, or in all). One AVX2 function for all the rows: a call per row, with its
+  /// set-up, cost more than the rows' lanes (measured, 7 interleaved runs: the selection's
+  /// thread seconds 0.107 -> 0.101 on bench/run's graded scene, 0.403 -> 0.374 with sizes halved;
+  /// the same seeds).
   void strikeRows(const Class& c, const std::array<std::uint32_t, D>& lo, const std::array<std::uint32_t, D>& hi,
                   const SpacedPoint<D>& seed, std::uint32_t id) {
-    const bool avx2 = hasAvx2();
+    if (hasAvx2()) {
+      strikeRowsAvx2(c, lo, hi, seed, id);
+      return;
+    }
     std::array<std::uint32_t, D> at = lo;
+    std::uint32_t first = 0, last = 0;
+    while (nextRange(c, lo, hi, at, first, last)) strikeScalar(seed, id, first, last);
+  }
+
+  /// @brief The next range of slots of strikeRows' rows, from the row at `at` on (lo: the first
+  /// row): false when there is none left.
+  /// @param[in,out] at the row (its coordinates but axis 0's), moved past the range's rows
+  [[gnu::always_inline]] bool nextRange(const Class& c, const std::array<std::uint32_t, D>& lo,
+                                        const std::array<std::uint32_t, D>& hi, std::array<std::uint32_t, D>& at,
+                                        std::uint32_t& first, std::uint32_t& last) const {
+    if (at[0] > hi[0]) return false;  // every row done
+    bool open = false;
     while (true) {
       std::size_t row = c.firstBucket;
       for (int a = 1; a < D; ++a) row += std::size_t(at[a]) * c.stride[a];
-      const std::uint32_t first = start_[row + lo[0]], last = start_[row + hi[0] + 1];
-      if (avx2)
-        strikeAvx2(seed, id, first, last);
-      else
-        strikeScalar(seed, id, first, last);
+      const std::uint32_t rowFirst = start_[row + lo[0]], rowLast = start_[row + hi[0] + 1];
+      if (open && rowFirst != last) return true;  // at: the row that starts the next range
+      if (!open) first = rowFirst;
+      open = true;
+      last = rowLast;
       int a = 1;
       for (; a < D && at[a] == hi[a]; ++a) at[a] = lo[a];
-      if (a >= D) return;
+      if (a >= D) {
+        at[0] = hi[0] + 1;  // the last row taken
+        return true;
+      }
       ++at[a];
     }
+  }
+
+  /// strikeRows' rows, each range through strikeAvx2 (inlined: its set-up is made once).
+  [[gnu::target("avx2")]] void strikeRowsAvx2(const Class& c, const std::array<std::uint32_t, D>& lo,
+                                              const std::array<std::uint32_t, D>& hi, const SpacedPoint<D>& seed,
+                                              std::uint32_t id) {
+    std::array<std::uint32_t, D> at = lo;
+    std::uint32_t first = 0, last = 0;
+    while (nextRange(c, lo, hi, at, first, last)) strikeAvx2(seed, id, first, last);
   }
 
   /// The exact test on the slots [first, last), one at a time.
@@ -224,7 +256,7 @@ class CandidateBuckets {
   /// on the halved graded scene against a load, a blend and a store). The arrays are read
   /// through locals: stores through a byte pointer could alias the members, which every
   /// iteration would then reload.
-  [[gnu::target("avx2")]] void strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first,
+  [[gnu::target("avx2"), gnu::always_inline]] void strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first,
                                           std::uint32_t last) {
     __m256d x[D];
     const double* coordinates[D];
