@@ -19,10 +19,10 @@
 namespace wellspaced {
 
 /// @brief A graded tile's candidates by class of g (class k: g in (gTop 2^-(k+1), gTop 2^-k]),
-/// each class in a grid of buckets of half its largest g, a bucket's candidates contiguous and
-/// a row of buckets along axis 0 too. A seed strikes out the candidates it conflicts with by
-/// scanning, in each class near it, the buckets within min(seed.g, the class's largest g) of it:
-/// at most 2 buckets along each axis. Each candidate counts its strikes (up to 3), keeps the id
+/// each class in a grid of buckets (an eighth of its largest g along axis 0, the whole of it
+/// along the others), a bucket's candidates contiguous and a row of buckets along axis 0 too. A
+/// seed strikes out the candidates it conflicts with by scanning, in each class near it, the
+/// rows of buckets within min(seed.g, the class's largest g) of it. Each candidate counts its strikes (up to 3), keeps the id
 /// of its first striker (and on request its second) and whether a strike was deep: a candidate
 /// struck out by one or two seeds alone, deep in neither's disk, may be moved out of their disks
 /// (TileFilter's gap filling).
@@ -72,12 +72,12 @@ class CandidateBuckets {
     std::size_t buckets = 0;
     for (const int k : active_) {
       Class& c = classes_[std::size_t(k)];
-      c.inverseSide = 2 / c.gMax;
+      for (int a = 0; a < D; ++a) c.inverseSide[a] = (a == 0 ? kRowBuckets : kCrossBuckets) / c.gMax;
       c.firstBucket = buckets;
       std::size_t cells = 1;
       double magnitude = 0;
       for (int a = 0; a < D; ++a) {
-        c.size[a] = std::uint32_t(std::min((c.box.hi[a] - c.box.lo[a]) * c.inverseSide, kMaxBucketsPerAxis)) + 1;
+        c.size[a] = std::uint32_t(std::min((c.box.hi[a] - c.box.lo[a]) * c.inverseSide[a], kMaxBucketsPerAxis)) + 1;
         c.stride[a] = cells;
         cells *= c.size[a];
         magnitude = std::max({magnitude, std::abs(c.box.lo[a]), std::abs(c.box.hi[a])});
@@ -162,12 +162,21 @@ class CandidateBuckets {
 
  private:
   static constexpr int kClasses = 40;
+  /// Buckets per largest g of a class along axis 0 (its rows) and along the others: a strike
+  /// scans a few long rows, whose ends are cut fine. Rows are short (measured on bench/run's
+  /// graded scene: 5.5 candidates per row with cubes of half g), so their set-up outweighed the
+  /// candidates' tests; 5 interleaved runs, the selection's thread seconds from 2 / 2 (cubes of
+  /// half g): 2 / 1 0.85x, 4 / 1 0.81x, 8 / 1 0.79x, 16 / 1 0.79x (but drawing 1.03x: more
+  /// buckets to lay out), 1 / 1 0.96x, 4 / 0.75 0.86x, 4 / 1.5 0.85x; with 8 / 1 the halo's
+  /// strikes 0.77x, the filter 0.93x (sizes halved: 0.91x). The same strikes, the same seeds.
+  static constexpr double kRowBuckets = 8;
+  static constexpr double kCrossBuckets = 1;
   static constexpr double kMaxBucketsPerAxis = double(std::uint32_t{1} << 20);
 
   struct Class {
     AABB<D> box;            ///< of its candidates
     double gMax = 0;        ///< their largest g
-    double inverseSide = 1; ///< 1 / a bucket's side, gMax / 2
+    std::array<double, D> inverseSide{};  ///< 1 / a bucket's side along each axis
     double slack = 0;       ///< absolute widening for the rounding of coordinates this large
     std::array<std::uint32_t, D> size{};
     std::array<std::size_t, D> stride{};
@@ -176,7 +185,7 @@ class CandidateBuckets {
 
   /// The bucket coordinate along axis a of coordinate v, clamped to the class's grid.
   static std::uint32_t cellOf(const Class& c, int a, double v) {
-    const double t = (v - c.box.lo[a]) * c.inverseSide;
+    const double t = (v - c.box.lo[a]) * c.inverseSide[a];
     return std::uint32_t(std::clamp(t, 0.0, double(c.size[a] - 1)));
   }
 
