@@ -1153,7 +1153,7 @@ TEST(SortDistinctKeys, SortsAsStdSortDoes) {
 // to round, seeds inside and around them, above and below their g, and a third at a candidate's
 // conflict distance, give or take rounding.
 template <int D>
-void checkBucketStrikes(std::uint64_t seed) {
+void checkBucketStrikes(std::uint64_t seed, typename CandidateBuckets<D>::Lanes lanes) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   CandidateBuckets<D> buckets;
@@ -1173,7 +1173,7 @@ void checkBucketStrikes(std::uint64_t seed) {
       gLow = std::min(gLow, candidates[i].g);
     }
     classes += int(std::log2(gTop / gLow)) + 1;
-    buckets.reset(candidates.data(), candidates.size(), gTop, true, 0.5);
+    buckets.reset(candidates.data(), candidates.size(), gTop, true, 0.5, lanes);
     for (std::size_t i = 0; i < candidates.size(); ++i) {  // each candidate in its slot
       const SpacedPoint<D> at = buckets.at(buckets.slotOf(std::uint32_t(i)));
       ASSERT_EQ(at.x, candidates[i].x) << "candidate " << i;
@@ -1237,8 +1237,24 @@ void checkBucketStrikes(std::uint64_t seed) {
   EXPECT_GT(classes, 60);  // more than one class per round on average
 }
 
-TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds3D) { checkBucketStrikes<3>(43); }
-TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds2D) { checkBucketStrikes<2>(44); }
+TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds3D) {
+  checkBucketStrikes<3>(43, CandidateBuckets<3>::widestLanes());
+}
+TEST(CandidateBuckets, StrikesOutWhatTheConflictTestFinds2D) {
+  checkBucketStrikes<2>(44, CandidateBuckets<2>::widestLanes());
+}
+TEST(CandidateBuckets, EveryKernelStrikesOutWhatTheConflictTestFinds) {
+  using Lanes3 = CandidateBuckets<3>::Lanes;
+  using Lanes2 = CandidateBuckets<2>::Lanes;
+  for (const Lanes3 lanes : {Lanes3::Scalar, Lanes3::Avx2, Lanes3::Avx512}) {
+    SCOPED_TRACE("3D kernel " + std::to_string(int(lanes)));
+    if (CandidateBuckets<3>::runs(lanes)) checkBucketStrikes<3>(45, lanes);
+  }
+  for (const Lanes2 lanes : {Lanes2::Scalar, Lanes2::Avx2, Lanes2::Avx512}) {
+    SCOPED_TRACE("2D kernel " + std::to_string(int(lanes)));
+    if (CandidateBuckets<2>::runs(lanes)) checkBucketStrikes<2>(46, lanes);
+  }
+}
 
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds3D) { checkLatticeStrikes<3>(41); }
 TEST(CandidateLattice, StrikesOutWhatTheConflictTestFinds2D) { checkLatticeStrikes<2>(42); }
