@@ -476,7 +476,6 @@ class TileFilter {
     for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
     if (strikeSelection_)
       for (const SpacedPoint<D>& s : scratch.halo) scratch.ownSeeds.insert(s.x, s.g);
-    const double slope = scale_ * field_.lipschitz(tileBox);
     const bool twoBlockers = gapFilling_ == GapFilling::TwoBlockers;
     if (!strikeSelection_) {
       // The candidates with one or two blockers among the halo's and the selection's seeds (its
@@ -494,7 +493,7 @@ class TileFilter {
       }
       const std::size_t selected = scratch.accepted.size();
       return pushIntoGaps(
-          tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
+          tileBox, scratch, scratch.pushable, [&](std::uint32_t i) { return scratch.drawn[i]; },
           [&](std::uint32_t i) { return scratch.blockers[2 * i]; },
           [&](std::uint32_t i) { return std::array<SpacedPoint<D>, 2>{scratch.blockers[2 * i], scratch.blockers[2 * i + 1]}; },
           [&](std::uint32_t entry) {
@@ -525,7 +524,7 @@ class TileFilter {
     // A gap's seed strikes out the candidates in its disk (its id unused: no gap filling follows),
     // which then count one strike more than when they were gathered (see pushIntoGaps).
     return pushIntoGaps(
-        tileBox, slope, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
+        tileBox, scratch, scratch.pushable, [&](std::uint32_t slot) { return buckets.at(slot); },
         [&](std::uint32_t slot) { return seedOf(buckets.strikerAt(slot)); },
         [&](std::uint32_t slot) {
           return std::array<SpacedPoint<D>, 2>{seedOf(buckets.strikerAt(slot)), seedOf(buckets.secondStrikerAt(slot))};
@@ -541,8 +540,6 @@ class TileFilter {
   /// @param ids the candidates with one or two blockers among the halo's and the selection's
   ///        seeds, deep in neither's disk (deepIn), in order (the selection's ids: see
   ///        selectGreedily; kTwoBlockers set for two)
-  /// @param slope a Lipschitz constant of g over the tile: points whose lower bound of g
-  ///        (g(x) - slope |y - x|) conflicts are dropped before g is evaluated
   /// @param candidateAt candidateAt(id) -> SpacedPoint<D>: the candidate
   /// @param blockerOf blockerOf(id) -> SpacedPoint<D>: the blocker of a candidate with one
   /// @param twoBlockersOf twoBlockersOf(id) -> std::array<SpacedPoint<D>, 2>: the blockers of a
@@ -554,7 +551,7 @@ class TileFilter {
   ///        next entry
   /// @return the seeds added (appended to scratch.accepted and inserted in scratch.ownSeeds)
   template <class CandidateAt, class BlockerOf, class TwoBlockersOf, class InGapSeedsDisk, class Added>
-  std::uint64_t pushIntoGaps(const AABB<D>& tileBox, double slope, FilterScratch<D>& scratch,
+  std::uint64_t pushIntoGaps(const AABB<D>& tileBox, FilterScratch<D>& scratch,
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
                              const BlockerOf& blockerOf, const TwoBlockersOf& twoBlockersOf,
                              const InGapSeedsDisk& inGapSeedsDisk, const Added& onAdded) const {
@@ -584,10 +581,10 @@ class TileFilter {
         y = ontoDiskBorder(q.x, std::min(c.g, q.g), away, length);
       }
       if (!tileBox.contains(y)) continue;
-      // A conflict at a lower bound of g(y) is one at g(y) (the conflict radius grows with g);
-      // the relative 1e-9 covers the rounding of g and of the bound.
-      const double gLow = (c.g - slope * norm(y - c.x)) * (1 - 1e-9);
-      if (gLow > 0 && conflicts(y, gLow)) continue;
+      // One query at g(y): a first one at a lower bound of g(y) from the tile's Lipschitz
+      // constant, before evaluating g, cost more than it saved (bench/run's graded scene, 7
+      // interleaved runs: the gap filling's thread seconds 0.123 -> 0.103 without it, the same
+      // seeds; 164k of its 271k queries found a conflict, the rest were made twice).
       if (!domain_.contains(y)) continue;
       const double gy = scale_ * field_.value(y);
       if (conflicts(y, gy)) continue;
