@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "candidate_buckets.h"
 #include "format_count.h"
 #include "seed_index.h"
 #include "sort_distinct_keys.h"
@@ -487,10 +488,14 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
   for (std::uint32_t i = 0; i < lower.points.size(); ++i) lowerByTile[i] = {codeAt(lower.points[i], tileLevel), i};
   std::sort(lowerByTile.begin(), lowerByTile.end());
 
-  // The interior filter's seed grid, kept per worker from tile to tile (measured: the filter
-  // 4x faster than a hashed grid per level).
-  tbb::enumerable_thread_specific<TileSeedGrid<3>> grids;
-  tbb::enumerable_thread_specific<std::vector<SpacedPoint<3>>> halos;
+  // The interior filter's strike-out (candidate_buckets.h), kept per worker from tile to tile:
+  // each seed, of the halo and then each accepted one, strikes out the candidates it conflicts
+  // with, and a candidate still live at its turn is accepted, the same test in the same order as
+  // the seed grid's query by each candidate, which it replaces (the boundary pass, 7 interleaved
+  // runs: 24.3 -> 23.0 ms on bench/run's graded scene, 31.0 -> 28.5 ms on the 10^6 cube; the
+  // same seeds on every example scene; the seed grid was 4x faster than a hashed grid per level).
+  tbb::enumerable_thread_specific<CandidateBuckets<3>> strikes;
+  tbb::enumerable_thread_specific<std::vector<SpacedPoint<3>>> halos, tilePoints;
   tbb::enumerable_thread_specific<std::vector<std::uint64_t>> orders, sortScratch;
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> sortCounts;
   auto filterTile = [&](Tile& tile) {
@@ -498,19 +503,20 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
     // sorted, not the candidates (measured at 10^6 seeds, min of 7: the tiles' filter 21.8 -> 20.4 ms).
     std::vector<std::uint64_t>& order = orders.local();
     order.resize(tile.end - tile.begin);
+    std::vector<SpacedPoint<3>>& points = tilePoints.local();
+    points.resize(tile.end - tile.begin);
     AABB<3> box;
-    double gLo = candidates[tile.begin].g, gTop = gLo;
+    double gTop = candidates[tile.begin].g;
     for (std::size_t k = tile.begin; k < tile.end; ++k) {
       const Candidate& c = candidates[k];
       order[k - tile.begin] = std::uint64_t(c.priority) << 32 | (k - tile.begin);
+      points[k - tile.begin] = {c.x, c.g};
       box.extend(c.x);
-      gLo = std::min(gLo, c.g);
       gTop = std::max(gTop, c.g);
     }
     sortDistinctKeys(order, sortScratch.local(), sortCounts.local());
-    TileSeedGrid<3>& index = grids.local();
-    index.reset(gTop);
-    index.announce(box, gLo, gTop, tile.end - tile.begin);
+    CandidateBuckets<3>& buckets = strikes.local();
+    buckets.reset(points.data(), points.size(), gTop, false, 0);
     // The lower seeds and the neighbours' seeds that can conflict with a candidate: closer
     // than its g <= gTop to the candidates' box.
     std::vector<SpacedPoint<3>>& halo = halos.local();
@@ -526,11 +532,12 @@ void filterCandidates(GeneratedCandidates&& generated, const FixedSeeds<3>& lowe
       for (std::size_t k = 0; k < other.points.size(); ++k)
         if (reach.contains(other.points[k])) halo.push_back({other.points[k], other.spacing[k]});
     });
-    index.layOutWith(halo);
+    for (const SpacedPoint<3>& h : halo) buckets.strikeOut(h, 0);
     for (const std::uint64_t key : order) {
-      const Candidate& c = candidates[tile.begin + (key & 0xffffffffu)];
-      if (index.conflicts(c.x, c.g)) continue;
-      index.insert(c.x, c.g);
+      const std::uint32_t i = std::uint32_t(key & 0xffffffffu);
+      if (buckets.strikesAt(buckets.slotOf(i)) != 0) continue;
+      const Candidate& c = candidates[tile.begin + i];
+      buckets.strikeOut(points[i], 0);
       tile.points.push_back(c.x);
       tile.spacing.push_back(c.g);
       tile.patch.push_back(c.patch);
