@@ -266,6 +266,22 @@ class CandidateBuckets {
     while (nextRange(c, lo, hi, at, first, last)) strikeAvx2(seed, id, first, last);
   }
 
+  /// The kernels' arrays, read through locals: stores through a byte pointer could alias the
+  /// members, which every iteration would then reload.
+  struct Arrays {
+    std::array<const double*, D> coordinates;
+    const double* spacing;
+    std::uint8_t* strikes;
+    std::uint32_t* striker;
+    std::uint32_t* secondStriker;
+    bool keepSecond;  ///< secondStrikers_
+  };
+  Arrays arrays() {
+    Arrays a{{}, spacing_.data(), strikes_.data(), striker_.data(), secondStriker_.data(), secondStrikers_};
+    for (int k = 0; k < D; ++k) a.coordinates[std::size_t(k)] = coordinates_[std::size_t(k)].data();
+    return a;
+  }
+
   /// strikeRows' rows, each range through strikeAvx512.
   [[gnu::target("avx512f,avx512vl,bmi2")]] void strikeRowsAvx512(const Class& c, const std::array<std::uint32_t, D>& lo,
                                                                  const std::array<std::uint32_t, D>& hi,
@@ -287,17 +303,10 @@ class CandidateBuckets {
     constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
     constexpr __mmask8 kAll = 0xff;  // the maskz forms with every lane: GCC 12's plain forms warn of an undefined operand
     constexpr std::uint64_t kLowBits = 0x0101010101010101u;
+    const Arrays arrays = this->arrays();
+    const auto& [coordinates, spacing, strikes, striker, secondStriker, keepSecond] = arrays;
     __m512d x[D];
-    const double* coordinates[D];
-    for (int a = 0; a < D; ++a) {
-      x[a] = _mm512_set1_pd(seed.x[a]);
-      coordinates[a] = coordinates_[a].data();
-    }
-    const double* spacing = spacing_.data();
-    std::uint8_t* strikes = strikes_.data();
-    std::uint32_t* striker = striker_.data();
-    std::uint32_t* secondStriker = secondStriker_.data();
-    const bool keepSecond = secondStrikers_;
+    for (int a = 0; a < D; ++a) x[a] = _mm512_set1_pd(seed.x[a]);
     const __m256i ids = _mm256_set1_epi32(int(id));
     const __m512d g = _mm512_set1_pd(seed.g);
     const __m512d deepShare2 = _mm512_set1_pd(deepShare2_);
@@ -349,22 +358,14 @@ class CandidateBuckets {
   /// short: the scalar loop for them took a quarter of the strikes' time): their coordinates are
   /// not loaded, their strikes are written back unchanged. A striker is stored only in the lanes
   /// struck for the first time (a masked store: the selection's thread seconds 0.497 -> 0.486
-  /// on the halved graded scene against a load, a blend and a store). The arrays are read
-  /// through locals: stores through a byte pointer could alias the members, which every
-  /// iteration would then reload.
+  /// on the halved graded scene against a load, a blend and a store). The arrays through
+  /// arrays().
   [[gnu::target("avx2"), gnu::always_inline]] void strikeAvx2(const SpacedPoint<D>& seed, std::uint32_t id, std::uint32_t first,
                                           std::uint32_t last) {
+    const Arrays arrays = this->arrays();
+    const auto& [coordinates, spacing, strikes, striker, secondStriker, keepSecond] = arrays;
     __m256d x[D];
-    const double* coordinates[D];
-    for (int a = 0; a < D; ++a) {
-      x[a] = _mm256_set1_pd(seed.x[a]);
-      coordinates[a] = coordinates_[a].data();
-    }
-    const double* spacing = spacing_.data();
-    std::uint8_t* strikes = strikes_.data();
-    std::uint32_t* striker = striker_.data();
-    std::uint32_t* secondStriker = secondStriker_.data();
-    const bool keepSecond = secondStrikers_;
+    for (int a = 0; a < D; ++a) x[a] = _mm256_set1_pd(seed.x[a]);
     const __m128i ids = _mm_set1_epi32(int(id));
     const __m256d g = _mm256_set1_pd(seed.g);
     const __m256d deepShare2 = _mm256_set1_pd(deepShare2_);
