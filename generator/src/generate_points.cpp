@@ -39,7 +39,7 @@ PointGenerationStats generateWellSpacedPointsInto(const CsgDomain<D>& domain, co
   // Held so that its leaves are freed before the seeds are merged (the peak memory).
   std::optional<BalancedOctree<D>> tree;
   OctreeOptions treeOptions = treeOptionsOf(options);
-  treeOptions.rootSide = octreeRootSide(domain, field, scale, L);
+  treeOptions.rootSide = octreeRootSide(domain, field, scale, L, options.threads);
   tree.emplace(domain, field, scale, treeOptions);
   const auto& leaves = tree->leaves();
   stats.octreeLeaves = leaves.size();

@@ -43,7 +43,7 @@ class BlockBuilder {
   BlockBuilder(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                const PointGenerationOptions& options)
       : domain_(domain), field_(field), scale_(scale), options_(options),
-        rootSide_(octreeRootSide(domain, field, scale, options.oversampling)),
+        rootSide_(octreeRootSide(domain, field, scale, options.oversampling, options.threads)),
         coarsest_(BalancedOctree<D>::coarsestLeafLevel(domain, field, scale, options.oversampling, rootSide_)),
         maxLeaves_(treeOptionsOf(options).maxLeaves) {}
 

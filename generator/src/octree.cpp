@@ -162,10 +162,11 @@ double leafSideOf(double g, int oversampling) {
 /// fewest predicted cells (ties: the first tried) is taken if it predicts a tenth fewer cells than
 /// gMin (kLeastPredictedGain), else gMin; gMin also when fewer than kFewestSamples samples lie
 /// inside the domain.
-/// Deterministic (sequential, fixed points).
+/// Deterministic: fixed points, evaluated in parallel (threads: 0 for all cores), each sum taken
+/// in the points' order.
 template <int D>
 double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, double gMin,
-                      const AABB<D>& box, int oversampling) {
+                      const AABB<D>& box, int oversampling, int threads) {
   constexpr int kSamplesPerAxis = D == 3 ? 16 : 64;
   constexpr int kOctaveBins = 64;
   constexpr int kTriedBins = 4;
@@ -180,26 +181,40 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
     Vec<D> x;
     double g;
   };
-  std::vector<Sample> samples;
-  std::array<double, kOctaveBins> weight{}, least;
-  least.fill(std::numeric_limits<double>::infinity());
+  // Measured on bench/run's graded scene, 7 interleaved runs: the octree phase 16.8 -> 13.8 ms
+  // against evaluating the points one after the other (7 ms of it: a scattered g costs 1.7 us, the
+  // grid's caches cold).
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  const auto inParallel = [&](std::size_t n, const auto& body) {
+    arena.execute([&] { tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { body(i); }); });
+  };
   std::array<int, D> grid;
   grid.fill(kSamplesPerAxis);
+  std::vector<Sample> points;
   forEachCell<D>(grid, [&](int j, const std::array<int, D>& at) {
     Vec<D> x;
     for (int k = 0; k < D; ++k) {
       const double u = unitInterval(mix64(std::uint64_t(j) * D + std::uint64_t(k)));
       x[k] = box.lo[k] + (box.hi[k] - box.lo[k]) * ((at[k] + u) / kSamplesPerAxis);
     }
-    if (!domain.contains(x)) return;
-    const double g = scale * field.value(x);
-    if (!(g >= gMin) || !std::isfinite(g)) return;
-    samples.push_back({x, g});
+    points.push_back({x, 0});
+  });
+  // g at each point inside the domain (0 outside), then the samples in the points' order.
+  inParallel(points.size(), [&](std::size_t i) {
+    points[i].g = domain.contains(points[i].x) ? scale * field.value(points[i].x) : 0;
+  });
+  std::vector<Sample> samples;
+  std::array<double, kOctaveBins> weight{}, least;
+  least.fill(std::numeric_limits<double>::infinity());
+  for (const Sample& point : points) {
+    const double g = point.g;
+    if (!(g >= gMin) || !std::isfinite(g)) continue;
+    samples.push_back(point);
     const double octaves = std::log2(g / gMin);
     const int bin = std::min(kOctaveBins - 1, int((octaves - std::floor(octaves)) * kOctaveBins));
     weight[std::size_t(bin)] += std::pow(gMin / g, double(D));
     least[std::size_t(bin)] = std::min(least[std::size_t(bin)], g);
-  });
+  }
   if (int(samples.size()) < kFewestSamples) return gMin;
   std::vector<double> tried{gMin};
   std::array<int, kOctaveBins> bins;
@@ -220,10 +235,11 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
     return Interval{scale * b.lo, scale * b.hi};
   };
   double best = gMin, fewest = std::numeric_limits<double>::infinity(), cellsAtGMin = 0;
+  std::vector<double> cellsAt(samples.size());
   for (const double anchor : tried) {
     const double ladder = leafSideOf<D>(anchor, oversampling);
-    double cells = 0;
-    for (const Sample& p : samples) {
+    inParallel(samples.size(), [&](std::size_t i) {
+      const Sample& p = samples[i];
       // The largest side of the ladder within T(g(x)), halved while its cube's bound needs it.
       double side = std::ldexp(ladder, int(std::floor(std::log2(threshold * p.g / ladder))));
       Interval b = boundsAround(p.x, side);
@@ -243,8 +259,10 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
         count = cellCount<D>(stratifiedCells<D>(side, b.lo, oversampling, 0));
       else if (side > leafSideOf<D>(b.lo, oversampling) * (1 + 1e-9))
         side /= 2;
-      cells += count / std::pow(side, double(D));
-    }
+      cellsAt[i] = count / std::pow(side, double(D));
+    });
+    double cells = 0;
+    for (const double c : cellsAt) cells += c;
     if (anchor == tried.front()) cellsAtGMin = cells;
     if (cells < fewest) {
       fewest = cells;
@@ -257,14 +275,15 @@ double alignedSpacing(const CsgDomain<D>& domain, const SpacingField<D>& field, 
 }  // namespace
 
 template <int D>
-double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling) {
+double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
+                      int threads) {
   const AABB<D> domainBox = domain.bounds();
   const double extent = domainBox.maxExtent();
   if (domainBox.empty() || !(extent > 0)) return extent;
   const Interval g = field.bounds(domainBox);
   const double gMin = scale * g.lo;
   if (!(gMin > 0) || !std::isfinite(gMin)) return extent;
-  const double gFill = g.lo == g.hi ? gMin : alignedSpacing(domain, field, scale, gMin, domainBox, oversampling);
+  const double gFill = g.lo == g.hi ? gMin : alignedSpacing(domain, field, scale, gMin, domainBox, oversampling, threads);
   const double leaf = leafSideOf<D>(gFill, oversampling);
   if (!(leaf > 0) || !std::isfinite(leaf) || leaf >= extent) return extent;
   // leaf * 2^k for the least k that reaches the extent (exact: a power of two times leaf).
@@ -328,7 +347,9 @@ long BalancedOctree<D>::findLeaf(const Vec<D>& x) const {
 template <int D>
 BalancedOctree<D>::BalancedOctree(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
                                   const OctreeOptions& options) {
-  build(domain, options.rootSide > 0 ? options.rootSide : octreeRootSide(domain, field, scale, options.oversampling),
+  build(domain,
+        options.rootSide > 0 ? options.rootSide
+                             : octreeRootSide(domain, field, scale, options.oversampling, options.threads),
         [&](const AABB<D>& box) {
           const Interval b = field.bounds(box);
           return Interval{scale * b.lo, scale * b.hi};
@@ -757,7 +778,7 @@ void BalancedOctree<D>::build(const CsgDomain<D>& domain, double rootSide, const
 
 template class BalancedOctree<2>;
 template class BalancedOctree<3>;
-template double octreeRootSide<2>(const CsgDomain<2>&, const SpacingField<2>&, double, int);
-template double octreeRootSide<3>(const CsgDomain<3>&, const SpacingField<3>&, double, int);
+template double octreeRootSide<2>(const CsgDomain<2>&, const SpacingField<2>&, double, int, int);
+template double octreeRootSide<3>(const CsgDomain<3>&, const SpacingField<3>&, double, int, int);
 
 }  // namespace wellspaced

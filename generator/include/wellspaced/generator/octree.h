@@ -49,8 +49,10 @@ struct OctreeOptions {
 /// E itself where g_min is not positive and finite or a leaf of that side would cover the domain.
 /// Unless g is constant, evaluates g at 16^3 (2D: 64^2) points and its bounds over about 5 times
 /// as many cubes: callers compute it once per generation.
+/// @param threads the evaluations' threads (0: all cores; the side never depends on it)
 template <int D>
-double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling);
+double octreeRootSide(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale, int oversampling,
+                      int threads = 0);
 
 /// A leaf, identified by its level and the Morton code of its lower corner at kMaxTreeLevel;
 /// 8 bytes (the leaves are the tree's memory).
