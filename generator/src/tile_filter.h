@@ -462,20 +462,15 @@ class TileFilter {
   /// @param gLow, gTop bounds of g over the tile
   /// @return the seeds added (appended to scratch.accepted)
   std::uint64_t fillGaps(const AABB<D>& tileBox, double gLow, double gTop, FilterScratch<D>& scratch) const {
-    // ownSeeds: the selection's seeds, then the gaps' (announced a hair below the tile's lower
-    // bound of g, for a value rounded below its bound: a seed of a class not announced would be
-    // refused), and after a strike-out the halo's too: one grid to query (measured on bench/run's
-    // graded scene, 5 interleaved runs: the gap filling's thread seconds 0.142 -> 0.130 against
-    // a grid of the halo's beside it; the same seeds). (filterBySeedGrid's
-    // scratch.seeds holds the halo's and its selection's already; the gaps are queried in both.)
+    // ownSeeds, the one grid the moved points query in either selection: the halo's seeds, the
+    // selection's, then the gaps' (announced a hair below the tile's lower bound of g, for a
+    // value rounded below its bound: a seed of a class not announced would be refused). Measured
+    // on bench/run's graded scene, 5 interleaved runs: the gap filling's thread seconds 0.142 ->
+    // 0.130 against a second grid of the halo's; the same seeds.
     scratch.ownSeeds.reset(gTop);
     scratch.ownSeeds.announce(tileBox, gLow * (1 - 1e-9), gTop, scratch.accepted.size());
-    if (strikeSelection_)
-      for (const SpacedPoint<D>& s : scratch.halo) scratch.ownSeeds.announce(AABB<D>{s.x, s.x}, s.g, s.g, 1);
-    scratch.ownSeeds.layOut();
+    scratch.ownSeeds.layOutWith(scratch.halo);
     for (const SpacedPoint<D>& s : scratch.accepted) scratch.ownSeeds.insert(s.x, s.g);
-    if (strikeSelection_)
-      for (const SpacedPoint<D>& s : scratch.halo) scratch.ownSeeds.insert(s.x, s.g);
     const bool twoBlockers = gapFilling_ == GapFilling::TwoBlockers;
     if (!strikeSelection_) {
       // The candidates with one or two blockers among the halo's and the selection's seeds (its
@@ -555,10 +550,6 @@ class TileFilter {
                              const std::vector<std::uint32_t>& ids, const CandidateAt& candidateAt,
                              const BlockerOf& blockerOf, const TwoBlockersOf& twoBlockersOf,
                              const InGapSeedsDisk& inGapSeedsDisk, const Added& onAdded) const {
-    // The tile's own seeds (with the halo's after a strike-out), then the reference selection's.
-    const auto conflicts = [&](const Vec<D>& y, double gy) {
-      return scratch.ownSeeds.conflicts(y, gy) || (!strikeSelection_ && scratch.seeds.conflicts(y, gy));
-    };
     std::uint64_t added = 0;
     // With two blockers, a candidate in the disk of a gap's seed is not moved: it would mostly
     // land in that disk or next to it (measured on bench/run's graded scene with sizes halved,
@@ -587,7 +578,7 @@ class TileFilter {
       // seeds; 164k of its 271k queries found a conflict, the rest were made twice).
       if (!domain_.contains(y)) continue;
       const double gy = scale_ * field_.value(y);
-      if (conflicts(y, gy)) continue;
+      if (scratch.ownSeeds.conflicts(y, gy)) continue;
       scratch.ownSeeds.insert(y, gy);
       scratch.accepted.push_back({y, gy});
       if (skipsCovered) onAdded(scratch.accepted.back());
