@@ -226,34 +226,48 @@ class CandidateBuckets {
       strikeRowsAvx2(c, lo, hi, seed, id);
       return;
     }
-    std::array<std::uint32_t, D> at = lo;
+    Rows rows{c, lo, hi};
     std::uint32_t first = 0, last = 0;
-    while (nextRange(c, lo, hi, at, first, last)) strikeScalar(seed, id, first, last);
+    while (nextRange(rows, first, last)) strikeScalar(seed, id, first, last);
   }
 
-  /// @brief The next range of slots of strikeRows' rows, from the row at `at` on (lo: the first
-  /// row): false when there is none left.
-  /// @param[in,out] at the row (its coordinates but axis 0's), moved past the range's rows
-  [[gnu::always_inline]] bool nextRange(const Class& c, const std::array<std::uint32_t, D>& lo,
-                                        const std::array<std::uint32_t, D>& hi, std::array<std::uint32_t, D>& at,
-                                        std::uint32_t& first, std::uint32_t& last) const {
-    if (at[0] > hi[0]) return false;  // every row done
-    bool open = false;
-    while (true) {
-      std::size_t row = c.firstBucket;
-      for (int a = 1; a < D; ++a) row += std::size_t(at[a]) * c.stride[a];
-      const std::uint32_t rowFirst = start_[row + lo[0]], rowLast = start_[row + hi[0] + 1];
-      if (open && rowFirst != last) return true;  // at: the row that starts the next range
-      if (!open) first = rowFirst;
-      open = true;
-      last = rowLast;
+  /// strikeRows' rows of buckets: lo and hi's coordinates but axis 0's span them, `at` is the
+  /// next one.
+  struct Rows {
+    const Class& c;
+    const std::array<std::uint32_t, D>& lo;
+    const std::array<std::uint32_t, D>& hi;
+    std::array<std::uint32_t, D> at = lo;
+    bool done = false;
+  };
+
+  /// @brief The next range of slots of the rows: the next row's and those of the rows after it
+  /// that follow in the slots. False when no row is left.
+  [[gnu::always_inline]] bool nextRange(Rows& rows, std::uint32_t& first, std::uint32_t& last) const {
+    if (rows.done) return false;
+    const auto slotsOfRow = [&](std::uint32_t& rowFirst, std::uint32_t& rowLast) {
+      std::size_t row = rows.c.firstBucket;
+      for (int a = 1; a < D; ++a) row += std::size_t(rows.at[a]) * rows.c.stride[a];
+      rowFirst = start_[row + rows.lo[0]];
+      rowLast = start_[row + rows.hi[0] + 1];
+    };
+    // Moves `at` to the next row; false past the last.
+    const auto advance = [&] {
       int a = 1;
-      for (; a < D && at[a] == hi[a]; ++a) at[a] = lo[a];
-      if (a >= D) {
-        at[0] = hi[0] + 1;  // the last row taken
+      for (; a < D && rows.at[a] == rows.hi[a]; ++a) rows.at[a] = rows.lo[a];
+      if (a < D) ++rows.at[a];
+      return a < D;
+    };
+    slotsOfRow(first, last);
+    while (true) {
+      if (!advance()) {
+        rows.done = true;
         return true;
       }
-      ++at[a];
+      std::uint32_t rowFirst, rowLast;
+      slotsOfRow(rowFirst, rowLast);
+      if (rowFirst != last) return true;  // at: the row that starts the next range
+      last = rowLast;
     }
   }
 
@@ -261,9 +275,9 @@ class CandidateBuckets {
   [[gnu::target("avx2")]] void strikeRowsAvx2(const Class& c, const std::array<std::uint32_t, D>& lo,
                                               const std::array<std::uint32_t, D>& hi, const SpacedPoint<D>& seed,
                                               std::uint32_t id) {
-    std::array<std::uint32_t, D> at = lo;
+    Rows rows{c, lo, hi};
     std::uint32_t first = 0, last = 0;
-    while (nextRange(c, lo, hi, at, first, last)) strikeAvx2(seed, id, first, last);
+    while (nextRange(rows, first, last)) strikeAvx2(seed, id, first, last);
   }
 
   /// The kernels' arrays, read through locals: stores through a byte pointer could alias the
@@ -286,9 +300,9 @@ class CandidateBuckets {
   [[gnu::target("avx512f,avx512vl,bmi2")]] void strikeRowsAvx512(const Class& c, const std::array<std::uint32_t, D>& lo,
                                                                  const std::array<std::uint32_t, D>& hi,
                                                                  const SpacedPoint<D>& seed, std::uint32_t id) {
-    std::array<std::uint32_t, D> at = lo;
+    Rows rows{c, lo, hi};
     std::uint32_t first = 0, last = 0;
-    while (nextRange(c, lo, hi, at, first, last)) strikeAvx512(seed, id, first, last);
+    while (nextRange(rows, first, last)) strikeAvx512(seed, id, first, last);
   }
 
   /// @brief strikeAvx2's test, 8 slots at a time in AVX-512 doubles, the lanes past last masked

@@ -15,7 +15,6 @@
 
 #include "candidate_buckets.h"
 #include "format_count.h"
-#include "seed_index.h"
 #include "sort_distinct_keys.h"
 #include "wellspaced/errors.h"
 #include "wellspaced/generator/huge_pages.h"
