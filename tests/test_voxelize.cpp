@@ -597,6 +597,35 @@ TEST(Voxelize, ThinSlabInsideBandLimitedByDomain) {
   EXPECT_GT(r.inBand, 0);
 }
 
+TEST(Voxelize, AnalyticGridAcrossTheOriginIsItsTranslate) {
+  // A box minus a sphere centred at the origin, and the same moved by 40 voxels on each axis: the
+  // analytic grid reads the same distances at corresponding points, and takes about the same
+  // memory (its indices start at 0 whatever the domain's position: a grid across index 0 took an
+  // upper internal node, 256 KiB, per octant, 8 here). Dyadic sizes: both grids' voxels see the
+  // same coordinates relative to the domain, to the bit.
+  const double voxel = 1.0 / 64, band = 3 * voxel;
+  const V3 shift = v3(40 * voxel, 40 * voxel, 40 * voxel);
+  const auto grid = [&](const V3& t) {
+    const CsgDomain<3> dom(op(CsgOp::Difference, {box(v3(-0.5, -0.5, -0.5) + t, v3(0.5, 0.5, 0.5) + t),
+                                                  sphere(v3(0, 0, 0.5) + t, 0.3)}));
+    VoxelizeStats st;
+    auto g = voxelizeDomain(dom, bandOptions(voxel, band, 2 * voxel), &st);
+    EXPECT_EQ(st.method, VoxelizeMethod::Analytic);
+    return std::make_pair(g, st);
+  };
+  const auto [across, acrossStats] = grid(v3(0, 0, 0));
+  const auto [moved, movedStats] = grid(shift);
+  EXPECT_EQ(acrossStats.activeVoxels, movedStats.activeVoxels);
+  EXPECT_LT(double(acrossStats.memoryBytes), 1.1 * double(movedStats.memoryBytes));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.55, 0.55);
+  for (int k = 0; k < 2000; ++k) {
+    const V3 x = v3(u(rng), u(rng), u(rng));
+    EXPECT_NEAR(sampleSignedDistance(*across, x), sampleSignedDistance(*moved, x + shift), 1e-6)
+        << x[0] << "," << x[1] << "," << x[2];
+  }
+}
+
 /// The grid of the cube [-1, 1]^3: voxel 0.05, band 0.1.
 std::shared_ptr<const BoundaryDistance<3>> cubeGrid() {
   const CsgDomain<3> dom(box(v3(-1, -1, -1), v3(1, 1, 1)));

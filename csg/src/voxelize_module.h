@@ -3,18 +3,47 @@
 ///        (voxelize_openvdb.cpp, loaded on first use; see openvdb_module.h).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "wellspaced/csg/voxelize.h"
 
 namespace wellspaced {
 
+/// The grid that voxelizeDomain makes, decided before any work (voxelize.cpp's planBand).
+struct BandPlan {
+  /// Every grid uses this float voxel size (createLevelSetSphere takes a float), hence one
+  /// transform: index (i,j,k) is the world point (i,j,k) * voxelSize, up to the grid's offset.
+  float voxelSize = 0;
+  int bandVoxels = 0;       ///< the interior band's half-width, voxels
+  float exteriorWidth = 0;  ///< the exterior band's, voxels (at most bandVoxels)
+  VoxelizeMethod method = VoxelizeMethod::Mesh;
+  std::uint64_t estimatedVoxels = 0;  ///< estimateBandVoxels' count, within the limit
+};
+
+/// @brief A leaf node's block of the analytic band (VoxelizeMethod::Analytic): the values of its
+/// 8^3 voxels (length units, negative inside) and which of them are active, in the leaf node's
+/// order (x-major: voxel (i,j,k) from the origin is entry (i * 8 + j) * 8 + k).
+struct BandBlock {
+  static constexpr int kSide = 8;
+  static constexpr int kVoxels = kSide * kSide * kSide;
+  std::array<int, 3> origin;  ///< index coordinates of voxel (0,0,0), multiples of kSide
+  std::array<float, kVoxels> values;
+  std::array<std::uint64_t, kVoxels / 64> active;  ///< bit e of word e / 64: entry e is in the band
+};
+
 /// The module's implementations of voxelize.h, by name.
 struct VoxelizeModule {
-  std::shared_ptr<const BoundaryDistance<3>> (*voxelizeDomain)(const CsgDomain<3>&, const VoxelizeOptions&,
-                                                              VoxelizeStats*);
+  /// The grid of the plan: from `blocks` (the analytic band's, consumed) for the analytic
+  /// method, else (blocks null) from the primitives' level sets.
+  std::shared_ptr<const BoundaryDistance<3>> (*gridOfPlan)(const CsgDomain<3>&, const BandPlan&,
+                                                          std::vector<BandBlock>* blocks, VoxelizeStats*);
   double (*sampleSignedDistance)(const BoundaryDistance<3>&, const Vec<3>&);
   std::shared_ptr<const FeatureSizeLattice> (*estimateFeatureSize)(const CsgDomain<3>&, const FeatureSizeOptions&,
                                                                   FeatureSizeStats*);
@@ -26,6 +55,31 @@ inline std::uint64_t toCount(double v) {
   if (!(v > 0)) return 0;
   if (v >= 9e18) return std::numeric_limits<std::uint64_t>::max();
   return static_cast<std::uint64_t>(std::llround(v));
+}
+
+/// "%g" of a length: 0.001, 0.05, 1e-05.
+inline std::string formatLength(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// A large count with two significant digits: 1.2e9, 4e8 (plain integer below 10^4).
+inline std::string formatCount(double v) {
+  char buf[64];
+  if (!std::isfinite(v)) return "inf";
+  if (v < 1e4) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.1e", v);  // "1.2e+09"
+  std::string s(buf);
+  const auto e = s.find('e');
+  std::string mantissa = s.substr(0, e);
+  if (mantissa.size() >= 2 && mantissa.compare(mantissa.size() - 2, 2, ".0") == 0)
+    mantissa.resize(mantissa.size() - 2);
+  const int exponent = std::atoi(s.c_str() + e + 1);
+  return mantissa + "e" + std::to_string(exponent);
 }
 
 inline constexpr const char* kVoxelizeModuleFile = "libwellspaced_csg_openvdb.so";

@@ -5,7 +5,8 @@
 ///        translation unit of the project that includes OpenVDB headers.
 ///
 /// When signedBound is exact inside (CsgDomain::exactInside) and the exterior band is thin, the
-/// band is signedBound at its voxels (analyticBand). Otherwise:
+/// band is signedBound at its voxels (voxelize.cpp's analyticBandBlocks, computed while this module
+/// loads; gridOfBlocks here). Otherwise:
 ///  1. Each primitive is rasterized as a level set with the requested band (spheres with
 ///     tools::createLevelSetSphere; boxes with exact distances at the band's voxels, which is what
 ///     tools::createLevelSetBox computes, several times faster).
@@ -67,55 +68,21 @@ void initializeOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-/// "%g" of a length: 0.001, 0.05, 1e-05.
-std::string formatLength(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+/// The distance grid: a narrow-band level set (world = (index - offset) * voxel size) whose every
+/// value beyond the active band is -reach() inside and the exterior band's width outside (at
+/// most reach()). Read-only after construction.
+/// What an analytic grid's index offset is a multiple of (indexOffset).
+constexpr int kIndexOffsetStep = 16;
 
-/// A large count with two significant digits: 1.2e9, 4e8 (plain integer below 10^4).
-std::string formatCount(double v) {
-  char buf[64];
-  if (!std::isfinite(v)) return "inf";
-  if (v < 1e4) {
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-    return buf;
-  }
-  std::snprintf(buf, sizeof buf, "%.1e", v);  // "1.2e+09"
-  std::string s(buf);
-  const auto e = s.find('e');
-  std::string mantissa = s.substr(0, e);
-  if (mantissa.size() >= 2 && mantissa.compare(mantissa.size() - 2, 2, ".0") == 0)
-    mantissa.resize(mantissa.size() - 2);
-  const int exponent = std::atoi(s.c_str() + e + 1);
-  return mantissa + "e" + std::to_string(exponent);
-}
-
-void validate(const VoxelizeOptions& o) {
-  if (!(o.voxelSize > 0))
-    throw std::invalid_argument("voxel size must be positive, got " + formatLength(o.voxelSize));
-  if (!std::isfinite(o.voxelSize))
-    throw std::invalid_argument("voxel size must be finite, got " + formatLength(o.voxelSize));
-  if (!(o.bandWidth > 0))
-    throw std::invalid_argument("band width must be positive, got " + formatLength(o.bandWidth));
-  if (!std::isfinite(o.bandWidth))
-    throw std::invalid_argument("band width must be finite, got " + formatLength(o.bandWidth));
-  if (!(o.exteriorBandWidth >= 0) || !std::isfinite(o.exteriorBandWidth))
-    throw std::invalid_argument("exterior band width must be finite and >= 0, got " +
-                                formatLength(o.exteriorBandWidth));
-}
-
-/// The distance grid: a narrow-band level set (world = index * voxel size) whose every value
-/// beyond the active band is -reach() inside and the exterior band's width outside (at most
-/// reach()). Read-only after construction.
 class VdbBoundaryDistance final : public BoundaryDistance<3> {
  public:
   /// @param reach the interior band's width (length units)
-  VdbBoundaryDistance(FloatGrid::ConstPtr grid, double voxelSize, double reach)
+  /// @param offset the index of world point (0,0,0), a multiple of kWindow on each axis
+  VdbBoundaryDistance(FloatGrid::ConstPtr grid, double voxelSize, double reach, const openvdb::Coord& offset)
       : grid_(std::move(grid)),
         tree_(&grid_->constTree()),
         invVoxel_(1.0 / voxelSize),
+        offset_(offset),
         reach_(reach),
         id_(nextId()) {
     std::vector<const LeafNode*> leaves;
@@ -174,8 +141,8 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     for (int k = 0; k < 3; ++k) {
       const double a = box.lo[k] * invVoxel_, b = box.hi[k] * invVoxel_;
       if (!(a > -kFar && b < kFar && a <= b)) return;
-      first[k] = int(std::floor(a));
-      last[k] = int(std::floor(b)) + 1;
+      first[k] = int(std::floor(a)) + offset_[k];
+      last[k] = int(std::floor(b)) + 1 + offset_[k];
       leafNodes *= double((last[k] >> kLog2Dim) - (first[k] >> kLog2Dim) + 1);
     }
     if (leafNodes > kMostLeafNodes) return;
@@ -244,22 +211,27 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     // a dozen instructions.
     const auto floorOf = [](double t) { return int(t) - int(t < double(int(t))); };
     const openvdb::Coord base(floorOf(ijk[0]), floorOf(ijk[1]), floorOf(ijk[2]));
+    const openvdb::Coord key = base + offset_;  // base's voxel in the tree
     // The 8 voxels from base up (one place where they are interpolated: two made the
     // interpolation a call).
     const float* v;
     int dy, dx;  // offsets of y + 1, x + 1 from v
-    if ((v = cache.sampleAt(base))) {
+    if ((v = cache.sampleAt(key))) {
       dy = kWindow + 1;
       dx = dy * dy;
     } else {
       // Mostly (7 in 8 per axis) the 8 voxels lie in one leaf node: read them from its buffer,
-      // found once, instead of through 8 accessor lookups; BoxSampler::sample does the rest.
+      // found once, instead of through 8 accessor lookups; else the 8 through the accessor.
       constexpr int kLast = int(LeafNode::DIM) - 1;
-      const LeafNode* leaf = (base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast
-                                 ? cache.accessor().probeConstLeaf(base)
+      const LeafNode* leaf = (key[0] & kLast) != kLast && (key[1] & kLast) != kLast && (key[2] & kLast) != kLast
+                                 ? cache.accessor().probeConstLeaf(key)
                                  : nullptr;
-      if (!leaf) return static_cast<double>(openvdb::tools::BoxSampler::sample(cache.accessor(), ijk));
-      v = leaf->buffer().data() + LeafNode::coordToOffset(base);
+      if (!leaf) {
+        float data[2][2][2];
+        openvdb::tools::BoxSampler::getValues(data, cache.accessor(), key);
+        return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+      }
+      v = leaf->buffer().data() + LeafNode::coordToOffset(key);
       dy = int(LeafNode::DIM);
       dx = dy * dy;
     }
@@ -302,6 +274,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   };
   /// A window's block side in voxels: a multiple of the leaf nodes' (its copy reads whole ones).
   static constexpr int kWindow = 2 * int(LeafNode::DIM);
+  static_assert(kIndexOffsetStep % kWindow == 0, "offsets keep the windows' partition of the band");
   static constexpr int kWindowShift = 1 + int(LeafNode::LOG2DIM);
 
   /// The voxel values of the block of kWindow^3 voxels from origin, and one layer beyond on
@@ -411,6 +384,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   FloatGrid::ConstPtr grid_;
   const FloatTree* tree_;
   double invVoxel_;
+  openvdb::Coord offset_;  ///< the index of world point (0,0,0)
   double reach_;
   std::uint64_t id_;  ///< unique over the process's grids (never 0)
   /// The leaf nodes' sample ranges (a quarter of the grid's memory): a box's stencil reads a
@@ -960,82 +934,50 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
   return grid;
 }
 
-/// The band straight from the analytic CSG, for the expressions whose signedBound is the exact
-/// distance inside (CsgDomain::exactInside: a box minus spheres, intersections): inside, exact
-/// distances (a sphere's too, where the mesh has chords); outside, in the thin band that only the
-/// trilinear stencils of points inside read, signedBound, a lower bound of the distance that is
-/// exact at faces and convex parts. No mesh and no meshToVolume: the graded scene of bench/run
-/// (box minus sphere, 8-voxel band): the grid phase takes 0.47 s with them and 0.10 s without.
-/// The leaves are the 8^3 blocks that can hold a band voxel, found by bisecting the domain's box:
-/// signedBound is 1-Lipschitz, so a cube whose center's value is farther from the band than its
-/// half-diagonal holds none.
-FloatGrid::Ptr analyticBand(const CsgDomain<3>& domain, double h, float interiorWidth, float exteriorWidth) {
+/// @brief The analytic band's grid (VoxelizeMethod::Analytic) from its blocks (voxelize.cpp's
+/// analyticBandBlocks), each block a leaf node at its origin plus `offset`; the inactive values
+/// beyond the leaf nodes flood-filled by sign. No mesh and no meshToVolume: bench/run's graded
+/// scene (box minus sphere, 8-voxel band) takes 0.47 s with them and 0.10 s without.
+FloatGrid::Ptr gridOfBlocks(const std::vector<BandBlock>& blocks, const openvdb::Coord& offset, float inside,
+                            float outside) {
   using Leaf = FloatTree::LeafNodeType;
-  constexpr int kLeafSide = int(Leaf::DIM);
-  const float inside = -interiorWidth * float(h), outside = exteriorWidth * float(h);
-  FloatGrid::Ptr grid = FloatGrid::create(outside);
-
-  // The blocks that may hold a voxel with inside < value < outside, in a fixed order.
-  const AABB<3> box = domain.bounds().expanded(double(outside));
-  std::vector<openvdb::Coord> blocks;
-  if (!box.empty()) {
-    openvdb::Coord lo;
-    int side = kLeafSide;  // voxels, a power of two times the leaf's
-    for (int i = 0; i < 3; ++i) {
-      lo[i] = int(std::floor(box.lo[i] / h)) & ~(kLeafSide - 1);
-      while (lo[i] + side <= int(std::ceil(box.hi[i] / h))) side *= 2;
-    }
-    auto visit = [&](auto&& self, const openvdb::Coord& origin, int n) -> void {
-      const double halfSpan = 0.5 * (n - 1) * h;  // voxel centers span (n - 1) voxels
-      const Vec<3> c{{origin[0] * h + halfSpan, origin[1] * h + halfSpan, origin[2] * h + halfSpan}};
-      const double f = domain.signedBound(c), r = std::sqrt(3.0) * halfSpan;
-      if (f - r >= double(outside) || f + r <= double(inside)) return;
-      if (n == kLeafSide) {
-        blocks.push_back(origin);
-        return;
-      }
-      const int m = n / 2;
-      for (int k = 0; k < 8; ++k)
-        self(self, origin.offsetBy(k & 1 ? m : 0, k & 2 ? m : 0, k & 4 ? m : 0), m);
-    };
-    visit(visit, lo, side);
-  }
-
-  // Each block's values (closed domain: an exact zero is inside, as closeZeros makes it), a row
-  // along z at a time (signedBounds; measured on bench/run's graded scene with sizes halved, 5
-  // interleaved runs: the grid phase 0.114 -> 0.090 s, one point at a time against a row).
-  using Batch = CsgDomain<3>::Batch;
-  static_assert(CsgDomain<3>::kBatch == kLeafSide, "a batch is a row of a leaf node");
-  std::vector<Leaf*> leaves(blocks.size(), nullptr);
+  static_assert(int(Leaf::DIM) == BandBlock::kSide && int(Leaf::SIZE) == BandBlock::kVoxels,
+                "a block is a leaf node");
+  std::vector<Leaf*> leaves(blocks.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()), [&](const auto& r) {
-    Batch x;
-    std::array<double, kLeafSide> f;
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
-      auto leaf = std::make_unique<Leaf>(blocks[b], outside);
-      bool any = false;
-      for (int i = 0; i < kLeafSide; ++i)
-        for (int j = 0; j < kLeafSide; ++j) {
-          for (int k = 0; k < kLeafSide; ++k)
-            x[std::size_t(k)] = Vec<3>{{(blocks[b][0] + i) * h, (blocks[b][1] + j) * h, (blocks[b][2] + k) * h}};
-          domain.signedBounds(x, f);
-          for (int k = 0; k < kLeafSide; ++k) {
-            const openvdb::Index offset = openvdb::Index((i * kLeafSide + j) * kLeafSide + k);
-            const float v = float(f[std::size_t(k)]);
-            if (v > inside && v < outside) {
-              leaf->setValueOn(offset, v == 0 ? -std::numeric_limits<float>::min() : v);
-              any = true;
-            } else {
-              leaf->setValueOff(offset, v <= 0 ? inside : outside);
-            }
-          }
-        }
-      if (any) leaves[b] = leaf.release();
+      const BandBlock& block = blocks[b];
+      auto leaf = std::make_unique<Leaf>(
+          openvdb::Coord(block.origin[0], block.origin[1], block.origin[2]) + offset, outside);
+      std::copy(block.values.begin(), block.values.end(), leaf->buffer().data());
+      Leaf::NodeMaskType mask;
+      for (std::size_t w = 0; w < block.active.size(); ++w) mask.getWord<std::uint64_t>(openvdb::Index(w)) = block.active[w];
+      leaf->setValueMask(mask);
+      leaves[b] = leaf.release();
     }
   });
-  for (Leaf* leaf : leaves)
-    if (leaf) grid->tree().addLeaf(leaf);
+  FloatGrid::Ptr grid = FloatGrid::create(outside);
+  for (Leaf* leaf : leaves) grid->tree().addLeaf(leaf);
   openvdb::tools::signedFloodFillWithValues(grid->tree(), outside, inside);
   return grid;
+}
+
+/// @brief The index offset of an analytic grid: its blocks from index 0 up (to a multiple of 16,
+/// the windows' side, so that the windows and leaf nodes split the band as without it). A grid
+/// across index 0 takes an upper internal node (256 KiB, zeroed) per octant it reaches, and a
+/// lower one (32 KiB) per octant at least: bench/run's graded scene (the unit cube and its
+/// exterior band) took 8 of each, and the serial insertion of its leaf nodes 3.6 to 8 ms, now
+/// 0.1 to 0.2 (5 runs each); the grid's memory 5.3 -> 3.2 MB.
+openvdb::Coord indexOffset(const std::vector<BandBlock>& blocks) {
+  if (blocks.empty()) return openvdb::Coord(0);
+  std::array<int, 3> lo = blocks.front().origin;
+  for (const BandBlock& block : blocks)
+    for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], block.origin[i]);
+  openvdb::Coord offset;
+  // Far from the origin (Coord is int32) the grid keeps its indices.
+  constexpr int kFarthest = 1 << 28;
+  for (int i = 0; i < 3; ++i) offset[i] = std::abs(lo[i]) < kFarthest ? -(lo[i] & ~(kIndexOffsetStep - 1)) : 0;
+  return offset;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1150,47 +1092,27 @@ void propagateNearestMedial(const FeatureSizeLattice& lattice, std::vector<Block
 // The implementations behind voxelize.h's functions (their names there are voxelize.cpp's).
 namespace openvdb_module {
 
-std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain,
-                                                         const VoxelizeOptions& options,
-                                                         VoxelizeStats* stats) {
-  validate(options);
-  const std::uint64_t estimate =
-      estimateBandVoxels(domain, options.voxelSize, options.bandWidth, options.exteriorBandWidth);
-  if (estimate > options.maxVoxels) {
-    throw LimitError("the distance grid would need about " + formatCount(double(estimate)) +
-                     " voxels (voxel size " + formatLength(options.voxelSize) + ", band " +
-                     formatLength(options.bandWidth) + "), more than the limit " +
-                     formatCount(double(options.maxVoxels)) + "; raise grid.voxel_size");
-  }
+std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain, const BandPlan& plan,
+                                                      std::vector<BandBlock>* blocks, VoxelizeStats* stats) {
   initializeOpenVdb();
-
-  // Every grid uses the same float voxel size (createLevelSetSphere takes a float), hence the
-  // same transform; index (i,j,k) is the world point (i,j,k) * voxelSize.
-  const float voxelSize = static_cast<float>(options.voxelSize);
-  // A width in voxels, and the voxels of its band: one more than it covers. Tolerance: 0.1 / 0.02
-  // must give 5, not 6, despite rounding.
-  auto ratio = [&](double width) { return width / options.voxelSize * (1 - 1e-9); };
-  auto voxelsFor = [&](double width) { return std::ceil(ratio(width)) + 1; };
-  if (!(ratio(options.bandWidth) < 1e6))
-    throw std::invalid_argument("band width " + formatLength(options.bandWidth) +
-                                " is too many voxels of size " + formatLength(options.voxelSize));
-  const int bandVoxels = static_cast<int>(voxelsFor(options.bandWidth));
-  const float halfWidth = static_cast<float>(bandVoxels);
-  const float exteriorWidth = options.exteriorBandWidth > 0
-                                  ? std::min(halfWidth, static_cast<float>(voxelsFor(options.exteriorBandWidth)))
-                                  : halfWidth;
+  const float voxelSize = plan.voxelSize;
+  const float halfWidth = static_cast<float>(plan.bandVoxels);
   const openvdb::math::Transform::Ptr xform =
       openvdb::math::Transform::createLinearTransform(double(voxelSize));
 
   FloatGrid::Ptr grid;
-  const VoxelizeMethod method = domain.exactInside() && options.exteriorBandWidth > 0 ? VoxelizeMethod::Analytic
-                                                                                    : VoxelizeMethod::Mesh;
-  if (method == VoxelizeMethod::Analytic) {
-    grid = analyticBand(domain, double(voxelSize), halfWidth, exteriorWidth);
+  openvdb::Coord offset(0);
+  if (blocks) {
+    offset = indexOffset(*blocks);
+    grid = gridOfBlocks(*blocks, offset, -halfWidth * voxelSize, plan.exteriorWidth * voxelSize);
+    std::vector<BandBlock>().swap(*blocks);
+    // Index (i,j,k) + offset is the world point (i,j,k) * voxelSize.
+    xform->postTranslate(-offset.asVec3d() * double(voxelSize));
   } else {
     FloatGrid::Ptr combined = nodeLevelSet(domain.root(), voxelSize, std::min(halfWidth, kSignBandVoxels));
     closeZeros(*combined);
-    if (combined->activeVoxelCount() > 0) grid = rebuildBand(domain, *combined, *xform, halfWidth, exteriorWidth);
+    if (combined->activeVoxelCount() > 0)
+      grid = rebuildBand(domain, *combined, *xform, halfWidth, plan.exteriorWidth);
   }
   // Nothing resolved by the grid (empty domain): everything reads as reach, outside.
   if (!grid || grid->activeVoxelCount() == 0) grid = openvdb::createLevelSet<FloatGrid>(voxelSize, halfWidth);
@@ -1201,14 +1123,15 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
   if (stats) {
     stats->voxelSize = double(voxelSize);
     stats->bandWidth = double(halfWidth * voxelSize);
-    stats->exteriorBandWidth = double(exteriorWidth * voxelSize);
-    stats->bandVoxels = bandVoxels;
-    stats->method = method;
-    stats->estimatedVoxels = estimate;
+    stats->exteriorBandWidth = double(plan.exteriorWidth * voxelSize);
+    stats->bandVoxels = plan.bandVoxels;
+    stats->method = plan.method;
+    stats->estimatedVoxels = plan.estimatedVoxels;
     stats->activeVoxels = grid->activeVoxelCount();
   }
   // The float product, as the band's values beyond it (see rebuildBand).
-  auto distance = std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize));
+  auto distance =
+      std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize), offset);
   if (stats) stats->memoryBytes = distance->memoryBytes();
   return distance;
 }
@@ -1504,7 +1427,7 @@ double sampleSignedDistance(const BoundaryDistance<3>& grid, const Vec<3>& x) {
 
 extern "C" __attribute__((visibility("default"))) const wellspaced::VoxelizeModule* wellspacedVoxelizeModule() {
   namespace m = wellspaced::openvdb_module;
-  static const wellspaced::VoxelizeModule table{m::voxelizeDomain, m::sampleSignedDistance, m::estimateFeatureSize,
+  static const wellspaced::VoxelizeModule table{m::gridOfPlan, m::sampleSignedDistance, m::estimateFeatureSize,
                                                 m::defaultFeatureSizeVoxelSize};
   return &table;
 }
