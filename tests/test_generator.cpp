@@ -13,6 +13,7 @@
 #include "wellspaced/generator/generate_points.h"
 #include "wellspaced/generator/huge_pages.h"
 #include "wellspaced/generator/octree.h"
+#include "wellspaced/generator/point_limit.h"
 #include "wellspaced/generator/sample_sharp_features.h"
 #include "../generator/src/candidate_buckets.h"
 #include "../generator/src/candidate_lattice.h"
@@ -1276,6 +1277,45 @@ TEST(HugePages, LargeArrayHoldsEveryElement) {
     EXPECT_EQ(std::size_t(a.end() - a.begin()), n);
   }
 }
+
+/// The point limit's lower bound: the sum over the 16^3 (64^2) boxes of the domain's box that lie
+/// inside, of volume / ball(2.5 max g), recomputed here one box after another; the same to the
+/// bit for any thread count.
+template <int D>
+void checkPointsLowerBound() {
+  const CsgDomain<D> domain(test::makeBox<D>(Vec<D>::filled(0.1), Vec<D>::filled(0.9)));
+  const auto field = makeMinField<D>(
+      [] {
+        std::vector<FieldPtr<D>> terms;
+        terms.push_back(makeConstantField<D>(0.02));
+        terms.push_back(makePointFeature<D>(Vec<D>::filled(0.3), 0.002, 0.3));
+        return terms;
+      }());
+  const double scale = 0.9;
+  const int cells = D == 3 ? 16 : 64;
+  const AABB<D> bounds = domain.bounds();
+  const double side = bounds.maxExtent() / cells;
+  const double ball = D == 3 ? 4.0 / 3.0 * M_PI : M_PI;
+  double expected = 0;
+  for (long n = 0; n < std::lround(std::pow(cells, D)); ++n) {
+    long rest = n;
+    AABB<D> box;
+    for (int i = 0; i < D; ++i, rest /= cells) {
+      box.lo[i] = bounds.lo[i] + side * double(rest % cells);
+      box.hi[i] = box.lo[i] + side;
+    }
+    if (domain.classify(box) == BoxClass::Inside)
+      expected += box.volume() / (ball * std::pow(2.5 * scale * field->bounds(box).hi, D));
+  }
+  const double one = estimatePointsLowerBound(domain, *field, scale, 1);
+  EXPECT_NEAR(one, expected, 1e-12 * expected);
+  EXPECT_GT(one, 0);
+  EXPECT_EQ(estimatePointsLowerBound(domain, *field, scale, 2), one);
+}
+
+TEST(PointLimit, LowerBoundSumsTheBoxesInsideForAnyThreadCount3D) { checkPointsLowerBound<3>(); }
+
+TEST(PointLimit, LowerBoundSumsTheBoxesInsideForAnyThreadCount2D) { checkPointsLowerBound<2>(); }
 
 }  // namespace
 }  // namespace wellspaced

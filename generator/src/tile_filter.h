@@ -138,7 +138,7 @@ void checkGeneration(const CsgDomain<D>& domain, const SpacingField<D>& field, d
   if (fixed.points.size() != fixed.spacing.size())
     throw std::invalid_argument("fixed seeds: " + std::to_string(fixed.points.size()) + " points but " +
                                 std::to_string(fixed.spacing.size()) + " spacing values");
-  refuseAbovePointLimit(domain, field, scale, options.maxPoints);
+  refuseAbovePointLimit(domain, field, scale, options.maxPoints, options.threads);
 }
 
 /// The octree options of a generation (the whole tree; a block build adds its block).

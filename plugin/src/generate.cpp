@@ -216,7 +216,7 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
   BoundaryReport& boundary = report.boundary;
   boundary.ratio = scene.generator.boundaryRatio;
   // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
-  refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints);
+  refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints, options.threads);
   if constexpr (D == 3) {
     if (scene.generator.conform) {
       if (options.progress) options.progress("boundary", 0);

@@ -14,13 +14,16 @@ namespace wellspaced {
 /// (2 + alpha)-sample with alpha <= sqrt(2) - 1): every ball of radius (2 + sqrt(2) - 1) g holds a
 /// point, so a box of volume V inside the domain, with g <= h on it, holds at least about
 /// V / ball(2.5 h) points. Summed over the boxes of a coarse, fixed subdivision.
+/// @param threads at most this many threads (0: all cores); the same bound for any count
 template <int D>
-double estimatePointsLowerBound(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale);
+double estimatePointsLowerBound(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
+                                int threads = 0);
 
 /// @brief Refuse work that needs more than maxPoints points, before doing any.
+/// @param threads as estimatePointsLowerBound's
 /// @throw LimitError "the spacing needs at least about N points, more than the limit M; ..."
 template <int D>
 void refuseAbovePointLimit(const CsgDomain<D>& domain, const SpacingField<D>& field, double scale,
-                           std::uint64_t maxPoints);
+                           std::uint64_t maxPoints, int threads = 0);
 
 }  // namespace wellspaced
