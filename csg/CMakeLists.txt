@@ -1,6 +1,6 @@
 # csg: CSG domains and their OpenVDB voxelization. OpenVDB headers are confined to
 # voxelize_openvdb.cpp, a module loaded on first use (see openvdb_module.h): most processes never
-# need OpenVDB, and loading it costs 55 ms.
+# need OpenVDB, and loading it costs about 40 ms (see openvdb_module.cpp).
 add_library(wellspaced_csg
   src/csg_tree.cpp
   src/voxelize.cpp

@@ -1,7 +1,8 @@
 /// @file openvdb_module.h
 /// @brief The parts of the library that use OpenVDB live in shared modules loaded on first use:
 ///        loading libopenvdb binds about 66,000 symbols, 55 ms of every process on the benchmark
-///        machine, which most runs (no `boundary` or `feature_size` term) never need.
+///        machine when it was linked (about 40 ms now, opened with RTLD_DEEPBIND: see
+///        openvdb_module.cpp), which most runs (no `boundary` or `feature_size` term) never need.
 #pragma once
 
 #include <string>
