@@ -86,8 +86,8 @@ BandPlan planBand(const CsgDomain<3>& domain, const VoxelizeOptions& options) {
 /// holds none), in a fixed order; the blocks without a band voxel dropped. Closed domain: an
 /// exact zero is inside (as the mesh method's closeZeros makes it). Inactive voxels hold the band's
 /// value beyond it on their side. Needs no OpenVDB: computed while its module loads.
-/// @param parallel whether to spread the blocks over the threads (not while the module loads on
-///        another one: three threads on two cores delay the loading, the longer of the two)
+/// @param parallel whether to spread the blocks over TBB's threads (not while the module loads on
+///        another thread: see voxelizeDomain)
 std::vector<BandBlock> analyticBandBlocks(const CsgDomain<3>& domain, const BandPlan& plan, bool parallel) {
   constexpr int kSide = BandBlock::kSide;
   const double h = double(plan.voxelSize);
@@ -122,7 +122,7 @@ std::vector<BandBlock> analyticBandBlocks(const CsgDomain<3>& domain, const Band
   using Batch = CsgDomain<3>::Batch;
   static_assert(CsgDomain<3>::kBatch == kSide, "a batch is a row of a block");
   std::vector<BandBlock> blocks(origins.size());
-  std::vector<std::uint8_t> any(origins.size(), 0);
+  std::vector<std::uint8_t> any(origins.size(), 0);  // whether block b holds a band voxel
   const auto fill = [&](std::size_t first, std::size_t last) {
     Batch x;
     std::array<double, kSide> f;
@@ -156,7 +156,10 @@ std::vector<BandBlock> analyticBandBlocks(const CsgDomain<3>& domain, const Band
     fill(0, blocks.size());
   std::size_t kept = 0;
   for (std::size_t b = 0; b < blocks.size(); ++b)
-    if (any[b]) blocks[kept++] = blocks[b];
+    if (any[b]) {
+      if (kept != b) blocks[kept] = blocks[b];
+      ++kept;
+    }
   blocks.resize(kept);
   return blocks;
 }
@@ -184,10 +187,11 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
     std::vector<BandBlock> blocks = analyticBandBlocks(domain, plan, true);
     return module->gridOfPlan(domain, plan, &blocks, stats);
   }
-  // The first load binds OpenVDB's symbols on one core (about 47 ms here) while the band's values
-  // take the other: one thread for them, as a second would slow the loading, the longer of the
-  // two. bench/run's graded scene, 8 interleaved runs: voxelizeDomain 61 -> 54 ms (the band, 6 to
-  // 12 ms on one thread, ends before the loading), the seeds the same bytes.
+  // The first load binds OpenVDB's symbols on one core (about 40 ms here) while the band's values
+  // take the other, on this thread alone: TBB's first parallel loop would initialize TBB, which
+  // opens libraries of its own and so waits for the loader's lock until the load ends. bench/run's
+  // graded scene, 8 interleaved runs: voxelizeDomain 61 -> 54 ms (the band, 6 to 12 ms, ends
+  // before the load), the seeds the same bytes.
   std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
   std::vector<BandBlock> blocks = analyticBandBlocks(domain, plan, false);
   return loading.get()->gridOfPlan(domain, plan, &blocks, stats);
