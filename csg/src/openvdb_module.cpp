@@ -17,7 +17,14 @@ namespace {
 /// (no malloc or operator new of its own), and the symbols that both sides instantiate (templates,
 /// vtables, type_info, compared by name) behave the same whichever copy binds. The sanitizers'
 /// runtimes refuse RTLD_DEEPBIND.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)  // g++
+#define WELLSPACED_SANITIZED 1
+#elif defined(__has_feature)  // clang
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define WELLSPACED_SANITIZED 1
+#endif
+#endif
+#ifdef WELLSPACED_SANITIZED
 constexpr int kOpenFlags = RTLD_NOW | RTLD_LOCAL;
 #else
 constexpr int kOpenFlags = RTLD_NOW | RTLD_LOCAL | RTLD_DEEPBIND;
