@@ -88,7 +88,7 @@ BandPlan planBand(const CsgDomain<3>& domain, const VoxelizeOptions& options) {
 /// value beyond it on their side. Needs no OpenVDB: computed while its module loads.
 /// @param parallel whether to spread the blocks over TBB's threads (not while the module loads on
 ///        another thread: see voxelizeDomain)
-std::vector<BandBlock> analyticBandBlocks(const CsgDomain<3>& domain, const BandPlan& plan, bool parallel) {
+BandChunks analyticBandBlocks(const CsgDomain<3>& domain, const BandPlan& plan, bool parallel) {
   constexpr int kSide = BandBlock::kSide;
   const double h = double(plan.voxelSize);
   const float inside = -float(plan.bandVoxels) * plan.voxelSize, outside = plan.exteriorWidth * plan.voxelSize;
@@ -121,47 +121,53 @@ std::vector<BandBlock> analyticBandBlocks(const CsgDomain<3>& domain, const Band
   // halved, 5 interleaved runs: the grid phase 0.114 -> 0.090 s, one point at a time against a row).
   using Batch = CsgDomain<3>::Batch;
   static_assert(CsgDomain<3>::kBatch == kSide, "a batch is a row of a block");
-  std::vector<BandBlock> blocks(origins.size());
-  std::vector<std::uint8_t> any(origins.size(), 0);  // whether block b holds a band voxel
-  const auto fill = [&](std::size_t first, std::size_t last) {
-    Batch x;
-    std::array<double, kSide> f;
-    for (std::size_t b = first; b != last; ++b) {
-      BandBlock& block = blocks[b];
-      block.origin = origins[b];
-      block.active.fill(0);
-      for (int i = 0; i < kSide; ++i)
-        for (int j = 0; j < kSide; ++j) {
-          for (int k = 0; k < kSide; ++k)
-            x[std::size_t(k)] = Vec<3>{{(block.origin[0] + i) * h, (block.origin[1] + j) * h, (block.origin[2] + k) * h}};
-          domain.signedBounds(x, f);
-          for (int k = 0; k < kSide; ++k) {
-            const int entry = (i * kSide + j) * kSide + k;
-            const float v = float(f[std::size_t(k)]);
-            if (v > inside && v < outside) {
-              block.values[std::size_t(entry)] = v == 0 ? -std::numeric_limits<float>::min() : v;
-              block.active[std::size_t(entry / 64)] |= std::uint64_t{1} << (entry % 64);
-              any[b] = 1;
-            } else {
-              block.values[std::size_t(entry)] = v <= 0 ? inside : outside;
+  BandChunks chunks;
+  std::vector<std::uint8_t> any(kBandChunk);  // whether the chunk's block b holds a band voxel
+  for (std::size_t start = 0; start < origins.size(); start += kBandChunk) {
+    std::vector<BandBlock> blocks(std::min(kBandChunk, origins.size() - start));
+    std::fill(any.begin(), any.end(), 0);
+    const auto fill = [&](std::size_t first, std::size_t last) {
+      Batch x;
+      std::array<double, kSide> f;
+      for (std::size_t b = first; b != last; ++b) {
+        BandBlock& block = blocks[b];
+        block.origin = origins[start + b];
+        block.active.fill(0);
+        for (int i = 0; i < kSide; ++i)
+          for (int j = 0; j < kSide; ++j) {
+            for (int k = 0; k < kSide; ++k)
+              x[std::size_t(k)] =
+                  Vec<3>{{(block.origin[0] + i) * h, (block.origin[1] + j) * h, (block.origin[2] + k) * h}};
+            domain.signedBounds(x, f);
+            for (int k = 0; k < kSide; ++k) {
+              const int entry = (i * kSide + j) * kSide + k;
+              const float v = float(f[std::size_t(k)]);
+              if (v > inside && v < outside) {
+                block.values[std::size_t(entry)] = v == 0 ? -std::numeric_limits<float>::min() : v;
+                block.active[std::size_t(entry / 64)] |= std::uint64_t{1} << (entry % 64);
+                any[b] = 1;
+              } else {
+                block.values[std::size_t(entry)] = v <= 0 ? inside : outside;
+              }
             }
           }
-        }
-    }
-  };
-  if (parallel)
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()),
-                      [&](const auto& r) { fill(r.begin(), r.end()); });
-  else
-    fill(0, blocks.size());
-  std::size_t kept = 0;
-  for (std::size_t b = 0; b < blocks.size(); ++b)
-    if (any[b]) {
-      if (kept != b) blocks[kept] = blocks[b];
-      ++kept;
-    }
-  blocks.resize(kept);
-  return blocks;
+      }
+    };
+    if (parallel)
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()),
+                        [&](const auto& r) { fill(r.begin(), r.end()); });
+    else
+      fill(0, blocks.size());
+    std::size_t kept = 0;
+    for (std::size_t b = 0; b < blocks.size(); ++b)
+      if (any[b]) {
+        if (kept != b) blocks[kept] = blocks[b];
+        ++kept;
+      }
+    blocks.resize(kept);
+    if (kept > 0) chunks.push_back(std::move(blocks));
+  }
+  return chunks;
 }
 
 }  // namespace
@@ -184,7 +190,7 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
   const BandPlan plan = planBand(domain, options);
   if (plan.method == VoxelizeMethod::Mesh) return openVdb().gridOfPlan(domain, plan, nullptr, stats);
   if (const VoxelizeModule* module = loadedModule.load(std::memory_order_acquire)) {
-    std::vector<BandBlock> blocks = analyticBandBlocks(domain, plan, true);
+    BandChunks blocks = analyticBandBlocks(domain, plan, true);
     return module->gridOfPlan(domain, plan, &blocks, stats);
   }
   // The first load binds OpenVDB's symbols on one core (about 40 ms here) while the band's values
@@ -193,7 +199,7 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
   // graded scene, 8 interleaved runs: voxelizeDomain 61 -> 54 ms (the band, 6 to 12 ms, ends
   // before the load), the seeds the same bytes.
   std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
-  std::vector<BandBlock> blocks = analyticBandBlocks(domain, plan, false);
+  BandChunks blocks = analyticBandBlocks(domain, plan, false);
   return loading.get()->gridOfPlan(domain, plan, &blocks, stats);
 }
 

@@ -38,12 +38,18 @@ struct BandBlock {
   std::array<std::uint64_t, kVoxels / 64> active;  ///< bit e of word e / 64: entry e is in the band
 };
 
+/// @brief The analytic band's blocks, in chunks of at most kBandChunk: the grid takes them a chunk
+/// at a time and frees each, so that the blocks and the grid's leaf nodes (the same size) are
+/// not both held whole.
+using BandChunks = std::vector<std::vector<BandBlock>>;
+inline constexpr std::size_t kBandChunk = 2048;  ///< blocks (4 MiB)
+
 /// The module's implementations of voxelize.h, by name.
 struct VoxelizeModule {
   /// The grid of the plan: from `blocks` (the analytic band's, consumed) for the analytic
   /// method, else (blocks null) from the primitives' level sets.
-  std::shared_ptr<const BoundaryDistance<3>> (*gridOfPlan)(const CsgDomain<3>&, const BandPlan&,
-                                                          std::vector<BandBlock>* blocks, VoxelizeStats*);
+  std::shared_ptr<const BoundaryDistance<3>> (*gridOfPlan)(const CsgDomain<3>&, const BandPlan&, BandChunks* blocks,
+                                                          VoxelizeStats*);
   double (*sampleSignedDistance)(const BoundaryDistance<3>&, const Vec<3>&);
   std::shared_ptr<const FeatureSizeLattice> (*estimateFeatureSize)(const CsgDomain<3>&, const FeatureSizeOptions&,
                                                                   FeatureSizeStats*);

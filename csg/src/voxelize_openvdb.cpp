@@ -935,29 +935,35 @@ FloatGrid::Ptr rebuildBand(const CsgDomain<3>& domain, const FloatGrid& sdf,
 }
 
 /// @brief The analytic band's grid (VoxelizeMethod::Analytic) from its blocks (voxelize.cpp's
-/// analyticBandBlocks), each block a leaf node at its origin plus `offset`; the inactive values
-/// beyond the leaf nodes flood-filled by sign. No mesh and no meshToVolume: bench/run's graded
-/// scene (box minus sphere, 8-voxel band) takes 0.47 s with them and 0.10 s without.
-FloatGrid::Ptr gridOfBlocks(const std::vector<BandBlock>& blocks, const openvdb::Coord& offset, float inside,
-                            float outside) {
+/// analyticBandBlocks), each block a leaf node at its origin plus `offset`, a chunk at a time (each
+/// freed once its leaf nodes are made); the inactive values beyond the leaf nodes flood-filled by
+/// sign. No mesh and no meshToVolume: bench/run's graded scene (box minus sphere, 8-voxel band)
+/// takes 0.47 s with them and 0.10 s without.
+FloatGrid::Ptr gridOfBlocks(BandChunks& chunks, const openvdb::Coord& offset, float inside, float outside) {
   using Leaf = FloatTree::LeafNodeType;
   static_assert(int(Leaf::DIM) == BandBlock::kSide && int(Leaf::SIZE) == BandBlock::kVoxels,
                 "a block is a leaf node");
-  std::vector<Leaf*> leaves(blocks.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()), [&](const auto& r) {
-    for (std::size_t b = r.begin(); b != r.end(); ++b) {
-      const BandBlock& block = blocks[b];
-      auto leaf = std::make_unique<Leaf>(
-          openvdb::Coord(block.origin[0], block.origin[1], block.origin[2]) + offset, outside);
-      std::copy(block.values.begin(), block.values.end(), leaf->buffer().data());
-      Leaf::NodeMaskType mask;
-      for (std::size_t w = 0; w < block.active.size(); ++w) mask.getWord<std::uint64_t>(openvdb::Index(w)) = block.active[w];
-      leaf->setValueMask(mask);
-      leaves[b] = leaf.release();
-    }
-  });
   FloatGrid::Ptr grid = FloatGrid::create(outside);
-  for (Leaf* leaf : leaves) grid->tree().addLeaf(leaf);
+  std::vector<Leaf*> leaves;
+  for (std::vector<BandBlock>& blocks : chunks) {
+    leaves.assign(blocks.size(), nullptr);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()), [&](const auto& r) {
+      for (std::size_t b = r.begin(); b != r.end(); ++b) {
+        const BandBlock& block = blocks[b];
+        auto leaf = std::make_unique<Leaf>(
+            openvdb::Coord(block.origin[0], block.origin[1], block.origin[2]) + offset, outside);
+        std::copy(block.values.begin(), block.values.end(), leaf->buffer().data());
+        Leaf::NodeMaskType mask;
+        for (std::size_t w = 0; w < block.active.size(); ++w)
+          mask.getWord<std::uint64_t>(openvdb::Index(w)) = block.active[w];
+        leaf->setValueMask(mask);
+        leaves[b] = leaf.release();
+      }
+    });
+    for (Leaf* leaf : leaves) grid->tree().addLeaf(leaf);
+    std::vector<BandBlock>().swap(blocks);
+  }
+  chunks.clear();
   openvdb::tools::signedFloodFillWithValues(grid->tree(), outside, inside);
   return grid;
 }
@@ -968,11 +974,12 @@ FloatGrid::Ptr gridOfBlocks(const std::vector<BandBlock>& blocks, const openvdb:
 /// lower one (32 KiB) per octant at least: bench/run's graded scene (the unit cube and its
 /// exterior band) took 8 of each, and the serial insertion of its leaf nodes 3.6 to 8 ms, now
 /// 0.1 to 0.2 (5 runs each); the grid's memory 5.3 -> 3.2 MB.
-openvdb::Coord indexOffset(const std::vector<BandBlock>& blocks) {
-  if (blocks.empty()) return openvdb::Coord(0);
-  std::array<int, 3> lo = blocks.front().origin;
-  for (const BandBlock& block : blocks)
-    for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], block.origin[i]);
+openvdb::Coord indexOffset(const BandChunks& chunks) {
+  if (chunks.empty()) return openvdb::Coord(0);
+  std::array<int, 3> lo = chunks.front().front().origin;
+  for (const std::vector<BandBlock>& blocks : chunks)
+    for (const BandBlock& block : blocks)
+      for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], block.origin[i]);
   openvdb::Coord offset;
   // Far from the origin (Coord is int32) the grid keeps its indices.
   constexpr int kFarthest = 1 << 28;
@@ -1093,7 +1100,7 @@ void propagateNearestMedial(const FeatureSizeLattice& lattice, std::vector<Block
 namespace openvdb_module {
 
 std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain, const BandPlan& plan,
-                                                      std::vector<BandBlock>* blocks, VoxelizeStats* stats) {
+                                                      BandChunks* blocks, VoxelizeStats* stats) {
   const float voxelSize = plan.voxelSize;
   const float halfWidth = static_cast<float>(plan.bandVoxels);
   const openvdb::math::Transform::Ptr xform =
@@ -1104,7 +1111,6 @@ std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain
   if (blocks) {
     offset = indexOffset(*blocks);
     grid = gridOfBlocks(*blocks, offset, -halfWidth * voxelSize, plan.exteriorWidth * voxelSize);
-    std::vector<BandBlock>().swap(*blocks);
     // Index (i,j,k) + offset is the world point (i,j,k) * voxelSize.
     xform->postTranslate(-offset.asVec3d() * double(voxelSize));
   } else {
