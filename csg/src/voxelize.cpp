@@ -76,6 +76,37 @@ BandPlan planBand(const CsgDomain<3>& domain, const VoxelizeOptions& options) {
   return plan;
 }
 
+/// @brief The block of the analytic band from origin (index coordinates): signedBound at its
+/// voxels, a row along z at a time (signedBounds; measured on bench/run's graded scene with sizes
+/// halved, 5 interleaved runs: the grid phase 0.114 -> 0.090 s, one point at a time against a
+/// row). Closed domain: an exact zero is inside (as the mesh method's closeZeros makes it).
+/// Inactive voxels hold the band's value beyond it on their side.
+void fillBandBlock(const CsgDomain<3>& domain, const BandPlan& plan, const std::array<int, 3>& origin,
+                   BandBlock& block) {
+  constexpr int kSide = BandBlock::kSide;
+  static_assert(CsgDomain<3>::kBatch == kSide, "a batch is a row of a block");
+  const double h = double(plan.voxelSize);
+  const float inside = -plan.interiorLength(), outside = plan.exteriorLength();
+  block.origin = origin;
+  block.active.fill(0);
+  CsgDomain<3>::Batch x;
+  std::array<double, kSide> f;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j) {
+      for (int k = 0; k < kSide; ++k)
+        x[std::size_t(k)] = Vec<3>{{(origin[0] + i) * h, (origin[1] + j) * h, (origin[2] + k) * h}};
+      domain.signedBounds(x, f);
+      for (int k = 0; k < kSide; ++k) {
+        const int entry = (i * kSide + j) * kSide + k;
+        const float v = float(f[std::size_t(k)]);
+        const bool active = v > inside && v < outside;
+        block.values[std::size_t(entry)] =
+            active ? (v == 0 ? -std::numeric_limits<float>::min() : v) : (v <= 0 ? inside : outside);
+        block.active[std::size_t(entry / 64)] |= std::uint64_t{active} << (entry % 64);
+      }
+    }
+}
+
 /// @brief The analytic band's blocks (VoxelizeMethod::Analytic), for the expressions whose
 /// signedBound is the exact distance inside (CsgDomain::exactInside: a box minus spheres,
 /// intersections): inside, exact distances (a sphere's too, where a mesh has chords); outside, in
@@ -83,15 +114,14 @@ BandPlan planBand(const CsgDomain<3>& domain, const VoxelizeOptions& options) {
 /// bound of the distance that is exact at faces and convex parts. signedBound at the voxels of the
 /// 8^3 blocks that can hold a band voxel, found by bisecting the domain's box (signedBound is
 /// 1-Lipschitz, so a cube whose center's value is farther from the band than its half-diagonal
-/// holds none), in a fixed order; the blocks without a band voxel dropped. Closed domain: an
-/// exact zero is inside (as the mesh method's closeZeros makes it). Inactive voxels hold the band's
-/// value beyond it on their side. Needs no OpenVDB: computed while its module loads.
+/// holds none), in a fixed order (fillBandBlock), the blocks without a band voxel dropped. Needs
+/// no OpenVDB: computed while its module loads.
 /// @param parallel whether to spread the blocks over TBB's threads (not while the module loads on
 ///        another thread: see voxelizeDomain)
 BandChunks analyticBandBlocks(const CsgDomain<3>& domain, const BandPlan& plan, bool parallel) {
   constexpr int kSide = BandBlock::kSide;
   const double h = double(plan.voxelSize);
-  const float inside = -float(plan.bandVoxels) * plan.voxelSize, outside = plan.exteriorWidth * plan.voxelSize;
+  const float inside = -plan.interiorLength(), outside = plan.exteriorLength();
   const AABB<3> box = domain.bounds().expanded(double(outside));
   std::vector<std::array<int, 3>> origins;
   if (!box.empty()) {
@@ -117,55 +147,22 @@ BandChunks analyticBandBlocks(const CsgDomain<3>& domain, const BandPlan& plan, 
     visit(visit, lo, side);
   }
 
-  // A row along z at a time (signedBounds; measured on bench/run's graded scene with sizes
-  // halved, 5 interleaved runs: the grid phase 0.114 -> 0.090 s, one point at a time against a row).
-  using Batch = CsgDomain<3>::Batch;
-  static_assert(CsgDomain<3>::kBatch == kSide, "a batch is a row of a block");
   BandChunks chunks;
-  std::vector<std::uint8_t> any(kBandChunk);  // whether the chunk's block b holds a band voxel
   for (std::size_t start = 0; start < origins.size(); start += kBandChunk) {
     std::vector<BandBlock> blocks(std::min(kBandChunk, origins.size() - start));
-    std::fill(any.begin(), any.end(), 0);
     const auto fill = [&](std::size_t first, std::size_t last) {
-      Batch x;
-      std::array<double, kSide> f;
-      for (std::size_t b = first; b != last; ++b) {
-        BandBlock& block = blocks[b];
-        block.origin = origins[start + b];
-        block.active.fill(0);
-        for (int i = 0; i < kSide; ++i)
-          for (int j = 0; j < kSide; ++j) {
-            for (int k = 0; k < kSide; ++k)
-              x[std::size_t(k)] =
-                  Vec<3>{{(block.origin[0] + i) * h, (block.origin[1] + j) * h, (block.origin[2] + k) * h}};
-            domain.signedBounds(x, f);
-            for (int k = 0; k < kSide; ++k) {
-              const int entry = (i * kSide + j) * kSide + k;
-              const float v = float(f[std::size_t(k)]);
-              if (v > inside && v < outside) {
-                block.values[std::size_t(entry)] = v == 0 ? -std::numeric_limits<float>::min() : v;
-                block.active[std::size_t(entry / 64)] |= std::uint64_t{1} << (entry % 64);
-                any[b] = 1;
-              } else {
-                block.values[std::size_t(entry)] = v <= 0 ? inside : outside;
-              }
-            }
-          }
-      }
+      for (std::size_t b = first; b != last; ++b) fillBandBlock(domain, plan, origins[start + b], blocks[b]);
     };
     if (parallel)
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()),
                         [&](const auto& r) { fill(r.begin(), r.end()); });
     else
       fill(0, blocks.size());
-    std::size_t kept = 0;
-    for (std::size_t b = 0; b < blocks.size(); ++b)
-      if (any[b]) {
-        if (kept != b) blocks[kept] = blocks[b];
-        ++kept;
-      }
-    blocks.resize(kept);
-    if (kept > 0) chunks.push_back(std::move(blocks));
+    const auto noBandVoxel = [](const BandBlock& block) {
+      return std::all_of(block.active.begin(), block.active.end(), [](std::uint64_t word) { return word == 0; });
+    };
+    blocks.erase(std::remove_if(blocks.begin(), blocks.end(), noBandVoxel), blocks.end());
+    if (!blocks.empty()) chunks.push_back(std::move(blocks));
   }
   return chunks;
 }

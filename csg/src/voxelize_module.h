@@ -25,6 +25,12 @@ struct BandPlan {
   float exteriorWidth = 0;  ///< the exterior band's, voxels (at most bandVoxels)
   VoxelizeMethod method = VoxelizeMethod::Mesh;
   std::uint64_t estimatedVoxels = 0;  ///< estimateBandVoxels' count, within the limit
+
+  /// The interior band's width in length units (the float product: the grid's reach, and negated
+  /// its value beyond the band inside).
+  float interiorLength() const { return float(bandVoxels) * voxelSize; }
+  /// The exterior band's (its value beyond the band outside).
+  float exteriorLength() const { return exteriorWidth * voxelSize; }
 };
 
 /// @brief A leaf node's block of the analytic band (VoxelizeMethod::Analytic): the values of its

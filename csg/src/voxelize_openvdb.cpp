@@ -68,12 +68,12 @@ void initializeOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-/// The distance grid: a narrow-band level set (world = (index - offset) * voxel size) whose every
-/// value beyond the active band is -reach() inside and the exterior band's width outside (at
-/// most reach()). Read-only after construction.
 /// What an analytic grid's index offset is a multiple of (indexOffset).
 constexpr int kIndexOffsetStep = 16;
 
+/// The distance grid: a narrow-band level set (world = (index - offset) * voxel size) whose every
+/// value beyond the active band is -reach() inside and the exterior band's width outside (at
+/// most reach()). Read-only after construction.
 class VdbBoundaryDistance final : public BoundaryDistance<3> {
  public:
   /// @param reach the interior band's width (length units)
@@ -1110,7 +1110,7 @@ std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain
   openvdb::Coord offset(0);
   if (blocks) {
     offset = indexOffset(*blocks);
-    grid = gridOfBlocks(*blocks, offset, -halfWidth * voxelSize, plan.exteriorWidth * voxelSize);
+    grid = gridOfBlocks(*blocks, offset, -plan.interiorLength(), plan.exteriorLength());
     // Index (i,j,k) + offset is the world point (i,j,k) * voxelSize.
     xform->postTranslate(-offset.asVec3d() * double(voxelSize));
   } else {
@@ -1131,8 +1131,8 @@ std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain
 
   if (stats) {
     stats->voxelSize = double(voxelSize);
-    stats->bandWidth = double(halfWidth * voxelSize);
-    stats->exteriorBandWidth = double(plan.exteriorWidth * voxelSize);
+    stats->bandWidth = double(plan.interiorLength());
+    stats->exteriorBandWidth = double(plan.exteriorLength());
     stats->bandVoxels = plan.bandVoxels;
     stats->method = plan.method;
     stats->estimatedVoxels = plan.estimatedVoxels;
@@ -1140,7 +1140,7 @@ std::shared_ptr<const BoundaryDistance<3>> gridOfPlan(const CsgDomain<3>& domain
   }
   // The float product, as the band's values beyond it (see rebuildBand).
   auto distance =
-      std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(halfWidth * voxelSize), offset);
+      std::make_shared<VdbBoundaryDistance>(grid, double(voxelSize), double(plan.interiorLength()), offset);
   if (stats) stats->memoryBytes = distance->memoryBytes();
   return distance;
 }
