@@ -22,10 +22,10 @@ namespace wellspaced {
 /// each class in a grid of buckets (an eighth of its largest g along axis 0, the whole of it
 /// along the others), a bucket's candidates contiguous and a row of buckets along axis 0 too. A
 /// seed strikes out the candidates it conflicts with by scanning, in each class near it, the
-/// rows of buckets within min(seed.g, the class's largest g) of it. Each candidate counts its strikes (up to 3), keeps the id
-/// of its first striker (and on request its second) and whether a strike was deep: a candidate
-/// struck out by one or two seeds alone, deep in neither's disk, may be moved out of their disks
-/// (TileFilter's gap filling).
+/// rows of buckets within min(seed.g, the class's largest g) of it. Each candidate counts its
+/// strikes (up to 3), keeps the id of its first striker (and on request its second) and whether
+/// a strike was deep: a candidate struck out by one or two seeds alone, deep in neither's disk,
+/// may be moved out of their disks (TileFilter's gap filling).
 template <int D>
 class CandidateBuckets {
  public:
@@ -421,7 +421,6 @@ class CandidateBuckets {
   static constexpr std::uint32_t kLaneBytes[16] = {
       0x00000000u, 0x00000001u, 0x00000100u, 0x00000101u, 0x00010000u, 0x00010001u, 0x00010100u, 0x00010101u,
       0x01000000u, 0x01000001u, 0x01000100u, 0x01000101u, 0x01010000u, 0x01010001u, 0x01010100u, 0x01010101u};
-
 
   std::array<Class, kClasses> classes_{};
   std::vector<int> active_;              ///< classes with candidates
