@@ -268,6 +268,44 @@ TEST(Boundary, SameSeedsForAnyThreadCountAndThroughAPlyFile) {
   std::remove(path.c_str());
 }
 
+TEST(Boundary, BoundarySeedsReadEachBoundaryTermAtItsSize) {
+  // On the boundary dist(x, boundary) = 0, so a `boundary` term is its size there: the pass reads
+  // the formula so, without the grid, while the grid is made. With scale 1 (alpha < beta), and
+  // with scale beta / alpha (grading 0.6 >= beta 0.4: the pass runs again once alpha is known).
+  // Checked against the formula written out, and against the grid's value, the same at the
+  // default voxel size (the grid's error on the boundary times the grading is below the size).
+  const Vec<3> at{{0.3, 0.3, 0.3}};
+  for (const double grading : {0.3, 0.6}) {
+    SCOPED_TRACE(grading);
+    char spacing[300];
+    std::snprintf(spacing, sizeof spacing,
+                  R"({"min": [{"constant": 0.12}, {"boundary": {"size": 0.04, "grading": %g}},
+                              {"point": {"at": [0.3, 0.3, 0.3], "size": 0.02, "grading": 0.3}}]})",
+                  grading);
+    Scene scene = parseScene(sceneJson(R"({"difference": [)" + boxJson(Vec<3>{{0, 0, 0}}, Vec<3>{{1, 1, 0.8}}) +
+                                           ", " + sphereJson(Vec<3>{{0.5, 0.5, 0.8}}, 0.3) + "]}",
+                                       spacing, R"({"lipschitz": "scale", "boundary_ratio": 1.25})"),
+                             "graded.json");
+    const SeedSet seeds = generate(scene, {});
+    const Report& r = seeds.report;
+    EXPECT_EQ(r.scale < 1, grading > 0.4);
+    EXPECT_EQ(r.boundary.alongsideGrid, r.scale == 1);
+    const double boundaryScale = r.scale / 1.25;
+    std::size_t onBoundary = 0;
+    for (std::size_t i = 0; i < seeds.points.size(); ++i) {
+      if (seeds.featureDimension[i] == 3) continue;
+      ++onBoundary;
+      const Vec<3> x = vec(seeds.points[i]);
+      const double formula = std::min({0.12, 0.04, std::max(0.02, 0.3 * distance(x, at))});
+      EXPECT_NEAR(seeds.spacing[i], boundaryScale * formula, 1e-12 * formula) << "seed " << i;
+      EXPECT_NEAR(seeds.spacing[i], spacingAt(scene, r, seeds.points[i]) / 1.25, 1e-12 * formula) << "seed " << i;
+    }
+    EXPECT_EQ(onBoundary, r.boundary.pointsByDimension[0] + r.boundary.pointsByDimension[1] +
+                              r.boundary.pointsByDimension[2]);
+    EXPECT_GT(onBoundary, 500u);
+  }
+}
+
 TEST(Boundary, ConformOffPlacesInteriorSeedsOnlyAndSaysSo) {
   Scene scene = parseScene(sceneJson(boxJson(Vec<3>{{0, 0, 0}}, Vec<3>{{1, 1, 1}}), R"({"constant": 0.15})",
                                      R"({"conform": false})"),

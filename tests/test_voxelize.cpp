@@ -635,6 +635,38 @@ std::shared_ptr<const BoundaryDistance<3>> cubeGrid() {
   return voxelizeDomain(dom, o);
 }
 
+TEST(Voxelize, WorkAlongsideRunsOnceOnTheCallingThreadAndChangesNoValue) {
+  // The analytic method and the mesh method (a union), each with work alongside, with work
+  // alongside that throws (the exception comes through once the load ends), and without.
+  const CsgNode<3> roots[] = {
+      op(CsgOp::Difference, {box(v3(0, 0, 0), v3(1, 0.8, 0.6)), sphere(v3(0.5, 0.4, 0.6), 0.3)}),
+      op(CsgOp::Union, {box(v3(0, 0, 0), v3(0.6, 0.4, 0.5)), sphere(v3(0.6, 0.4, 0.25), 0.22)})};
+  for (const CsgNode<3>& root : roots) {
+    const CsgDomain<3> dom(root);
+    const VoxelizeOptions o = bandOptions(0.025, 0.1, 0.05);
+    // First, so that in a test process of its own the first call is the one that loads OpenVDB.
+    EXPECT_THROW(voxelizeDomain(dom, o, nullptr, [] { throw LimitError("alongside"); }), LimitError);
+    int calls = 0;
+    std::thread::id ranOn;
+    VoxelizeStats withStats, withoutStats;
+    const auto with = voxelizeDomain(dom, o, &withStats, [&] {
+      ++calls;
+      ranOn = std::this_thread::get_id();
+    });
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(ranOn, std::this_thread::get_id());
+    const auto without = voxelizeDomain(dom, o, &withoutStats);
+    EXPECT_EQ(withStats.method, dom.exactInside() ? VoxelizeMethod::Analytic : VoxelizeMethod::Mesh);
+    EXPECT_EQ(withStats.activeVoxels, withoutStats.activeVoxels);
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> u(-0.1, 1.1);
+    for (int i = 0; i < 500; ++i) {
+      const V3 x = v3(u(rng), u(rng), u(rng));
+      EXPECT_EQ(with->distance(x), without->distance(x)) << x[0] << "," << x[1] << "," << x[2];
+    }
+  }
+}
+
 TEST(Voxelize, DeepInsideReadsReach) {
   const auto grid = cubeGrid();
   EXPECT_EQ(grid->distance(v3(0, 0, 0)), grid->reach());

@@ -183,20 +183,33 @@ std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, d
 }
 
 std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain, const VoxelizeOptions& options,
-                                                         VoxelizeStats* stats) {
+                                                         VoxelizeStats* stats, const std::function<void()>& alongside) {
   const BandPlan plan = planBand(domain, options);
-  if (plan.method == VoxelizeMethod::Mesh) return openVdb().gridOfPlan(domain, plan, nullptr, stats);
-  if (const VoxelizeModule* module = loadedModule.load(std::memory_order_acquire)) {
+  const VoxelizeModule* module = loadedModule.load(std::memory_order_acquire);
+  if (module) {
+    if (alongside) alongside();
+  } else {
+    // TBB's first use opens libraries of its own with dlopen, which would wait for the loader's
+    // lock until the load ends: it comes first when the work alongside may use TBB.
+    if (alongside) tbb::parallel_for(0, 2, [](int) {});
+  }
+  if (plan.method == VoxelizeMethod::Mesh) {
+    if (module) return module->gridOfPlan(domain, plan, nullptr, stats);
+    std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
+    if (alongside) alongside();
+    return loading.get()->gridOfPlan(domain, plan, nullptr, stats);
+  }
+  if (module) {
     BandChunks blocks = analyticBandBlocks(domain, plan, true);
     return module->gridOfPlan(domain, plan, &blocks, stats);
   }
   // The first load binds OpenVDB's symbols on one core (about 40 ms here) while the band's values
-  // take the other, on this thread alone: TBB's first parallel loop would initialize TBB, which
-  // opens libraries of its own and so waits for the loader's lock until the load ends. bench/run's
-  // graded scene, 8 interleaved runs: voxelizeDomain 61 -> 54 ms (the band, 6 to 12 ms, ends
-  // before the load), the seeds the same bytes.
+  // take the other, on this thread alone (the work alongside shares the cores with the loader),
+  // then the work alongside. bench/run's graded scene, 8 interleaved runs: voxelizeDomain 61 ->
+  // 54 ms (the band, 6 to 12 ms, ends before the load), the seeds the same bytes.
   std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
   BandChunks blocks = analyticBandBlocks(domain, plan, false);
+  if (alongside) alongside();
   return loading.get()->gridOfPlan(domain, plan, &blocks, stats);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "wellspaced/csg/sharp_features.h"
 #include "wellspaced/generator/sample_sharp_features.h"
@@ -52,7 +53,18 @@ Vec<3> intoDomain(const CsgDomain<3>& domain, Vec<3> x) {
   return x;
 }
 
+class DistanceOnTheBoundary final : public BoundaryDistance<3> {
+ public:
+  double distance(const Vec<3>&) const override { return 0; }
+  double reach() const override { return std::numeric_limits<double>::infinity(); }
+  void bounds(const AABB<3>&, double& lo, double& hi) const override { lo = hi = 0; }
+};
+
 }  // namespace
+
+std::shared_ptr<const BoundaryDistance<3>> distanceOnTheBoundary() {
+  return std::make_shared<const DistanceOnTheBoundary>();
+}
 
 std::vector<SurfaceEntry> surfaceTable(const CsgDomain<3>& domain) {
   std::vector<SurfaceEntry> table;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -31,10 +32,16 @@ constexpr double kVoxelsPerBoundaryResolution = 2.5;
 /// shape stays resolved when the gradings are small.
 constexpr double kLeastVoxelsAcrossDomain = 64;
 
+/// The grids the formula needs, bound to it. @param alongside as voxelizeDomain's (empty: none);
+/// it runs only when the formula has a `boundary` term. @return the boundary distance grid, or
+/// null without a `boundary` term
 template <int D>
-void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options, Report& report) {
+std::shared_ptr<const BoundaryDistance<3>> prepareGrid(Scene& scene, SceneGeometry<D>& geometry,
+                                                      const GenerateOptions& options, Report& report,
+                                                      const std::function<void()>& alongside) {
   SpacingField<D>& field = *geometry.spacing;
-  if (!field.usesBoundary() && !field.usesFeatureSize()) return;
+  std::shared_ptr<const BoundaryDistance<3>> grid;
+  if (!field.usesBoundary() && !field.usesFeatureSize()) return grid;
   if constexpr (D == 2) {
     throw InputError(scene.file + ": /spacing: the boundary feature needs the distance grid, which exists for "
                      "dimension 3 only so far");
@@ -64,7 +71,8 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       vo.exteriorBandWidth = voxel;
       vo.maxVoxels = options.maxVoxels;
       VoxelizeStats stats;
-      field.bindBoundary(voxelizeDomain(*geometry.domain, vo, &stats));
+      grid = voxelizeDomain(*geometry.domain, vo, &stats, alongside);
+      field.bindBoundary(grid);
       report.voxelSize = stats.voxelSize;
       report.bandWidth = stats.bandWidth;
       report.exteriorBandWidth = stats.exteriorBandWidth;
@@ -87,6 +95,7 @@ void prepareGrid(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
       report.gridBytes += stats.memoryBytes;
     }
   }
+  return grid;
 }
 
 /// What alpha and the scale mean for one plummer term (see PlummerTermReport).
@@ -124,8 +133,12 @@ PlummerTermReport plummerTermReport(const PlummerTerm& term, const AABB<D>& doma
   return r;
 }
 
+/// The grids, alpha and the scale. @param alongside as prepareGrid's
+/// @param[out] grid optional: prepareGrid's result
 template <int D>
-Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
+Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options,
+                 const std::function<void()>& alongside = {},
+                 std::shared_ptr<const BoundaryDistance<3>>* grid = nullptr) {
   Report report;
   report.seed = options.seed ? *options.seed : scene.generator.seed;
   report.threads = options.threads;
@@ -135,7 +148,8 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
   report.formula = field.describe();
 
   auto t0 = std::chrono::steady_clock::now();
-  prepareGrid(scene, geometry, options, report);
+  std::shared_ptr<const BoundaryDistance<3>> boundaryGrid = prepareGrid(scene, geometry, options, report, alongside);
+  if (grid) *grid = std::move(boundaryGrid);
   report.secondsGrid = secondsSince(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -199,13 +213,76 @@ struct Generation {
   }
 };
 
+/// The boundary pass at one scale: its seeds and what the report says of it.
+struct BoundaryPass {
+  double scale = 0;  ///< g_b = scale / ratio * the formula; 0 before the pass ran
+  BoundaryReport report;
+  BoundarySeeds seeds;
+
+  /// @param field the formula, its `boundary` terms bound to distanceOnTheBoundary() (if any)
+  void run(const SceneGeometry<3>& geometry, const SpacingField<3>& field, double passScale, std::uint64_t seed,
+           double ratio, const GenerateOptions& options) {
+    if (options.progress) options.progress("boundary", 0);
+    report = {};
+    report.ratio = ratio;
+    seeds = placeBoundarySeeds(*geometry.domain, field, passScale / ratio, seed, options.threads, report);
+    report.conform = true;
+    scale = passScale;
+    if (options.progress) options.progress("boundary", 1);
+  }
+};
+
 /// Everything before the interior filter: the spacing, the point limit, the boundary pass (3D),
 /// whose seeds lead the result and repel the interior candidates.
 template <int D>
 Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
   Generation<D> g;
-  g.report = prepareIn(scene, geometry, options);
+  SpacingField<D>& field = *geometry.spacing;
+  const std::uint64_t seed = options.seed ? *options.seed : scene.generator.seed;
+  const double ratio = scene.generator.boundaryRatio;
+  const bool conform = D == 3 && scene.generator.conform;
+  BoundaryPass pass;
+  // The boundary pass reads the formula at points of the boundary only, where it needs no grid
+  // (distanceOnTheBoundary), so it runs while the grid is made, with scale 1: the scale unless
+  // alpha >= beta, which the grid tells (then it runs again). The point limit is checked before
+  // it without the grid: soundly, an unbound `boundary` term counting as no smaller than the
+  // others allow, and scale <= 1; the generator checks again with the grid before its work.
+  std::function<void()> alongside;
+  if constexpr (D == 3) {
+    if (conform && field.usesBoundary() && !field.usesFeatureSize())
+      alongside = [&] {
+        field.bindBoundary(nullptr);
+        refuseAbovePointLimit(*geometry.domain, field, 1.0, options.maxPoints, options.threads);
+        field.bindBoundary(distanceOnTheBoundary());
+        pass.run(geometry, field, 1.0, seed, ratio, options);
+        pass.report.alongsideGrid = true;
+      };
+  }
+  std::shared_ptr<const BoundaryDistance<3>> grid;
+  g.report = prepareIn(scene, geometry, options, alongside, &grid);
   Report& report = g.report;
+  if constexpr (D == 3) {
+    if (conform && pass.scale != report.scale) {
+      // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
+      refuseAbovePointLimit(*geometry.domain, field, report.scale, options.maxPoints, options.threads);
+      if (grid) field.bindBoundary(distanceOnTheBoundary());
+      pass.run(geometry, field, report.scale, seed, ratio, options);
+      if (grid) field.bindBoundary(grid);
+    }
+  }
+  if (conform) {
+    if constexpr (D == 3) {
+      report.boundary = std::move(pass.report);
+      g.fixed = std::move(pass.seeds.seeds);
+      g.fixedDimension = std::move(pass.seeds.dimension);
+      g.fixedSurfaces = std::move(pass.seeds.surfaces);
+    }
+  } else {
+    report.boundary.ratio = ratio;
+    report.boundary.skipped =
+        D == 3 ? "generator.conform is false" : "the boundary pass exists for dimension 3 only";
+    refuseAbovePointLimit(*geometry.domain, field, report.scale, options.maxPoints, options.threads);
+  }
   PointGenerationOptions& po = g.options;
   po.seed = report.seed;
   po.oversampling = scene.generator.oversampling;
@@ -213,26 +290,6 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
   po.threads = options.threads;
   po.maxPoints = options.maxPoints;
   po.progress = options.progress;
-  BoundaryReport& boundary = report.boundary;
-  boundary.ratio = scene.generator.boundaryRatio;
-  // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
-  refuseAbovePointLimit(*geometry.domain, *geometry.spacing, report.scale, options.maxPoints, options.threads);
-  if constexpr (D == 3) {
-    if (scene.generator.conform) {
-      if (options.progress) options.progress("boundary", 0);
-      BoundarySeeds b = placeBoundarySeeds(*geometry.domain, *geometry.spacing, report.scale / boundary.ratio,
-                                           report.seed, options.threads, boundary);
-      boundary.conform = true;
-      g.fixed = std::move(b.seeds);
-      g.fixedDimension = std::move(b.dimension);
-      g.fixedSurfaces = std::move(b.surfaces);
-      if (options.progress) options.progress("boundary", 1);
-    } else {
-      boundary.skipped = "generator.conform is false";
-    }
-  } else {
-    boundary.skipped = "the boundary pass exists for dimension 3 only";
-  }
   return g;
 }
 

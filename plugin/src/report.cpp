@@ -43,6 +43,7 @@ std::string reportToJson(const Report& r) {
   boundary["surface_candidates"] = b.surfaceCandidates;
   boundary["surface_cells_unresolved"] = b.surfaceCellsUnresolved;
   boundary["seconds"] = b.seconds;
+  boundary["alongside_grid"] = b.alongsideGrid;
   boundary["surfaces"] = nlohmann::ordered_json::array();
   for (const SurfaceEntry& s : b.surfaces)
     boundary["surfaces"].push_back({{"index", s.index}, {"primitive", s.primitive}, {"face", s.face}, {"path", s.path}});

@@ -64,6 +64,9 @@ struct BoundaryReport {
   std::uint64_t creaseCandidates = 0, surfaceCandidates = 0;
   std::uint64_t surfaceCellsUnresolved = 0;  ///< surface cells at the depth limit (0: 1-sample on surfaces)
   double seconds = 0;
+  /// The pass ran while the distance grid was made (it needs none: on the boundary every
+  /// `boundary` term is its size), so its seconds are part of the grid phase's.
+  bool alongsideGrid = false;
   std::vector<SurfaceEntry> surfaces;   ///< the table behind the seeds' surface indices
 };
 

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -74,11 +75,17 @@ std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, d
 /// @param domain the CSG domain
 /// @param options resolution and band; see VoxelizeOptions
 /// @param[out] stats optional statistics
+/// @param alongside work of the caller's that needs no grid (empty: none), run on the calling
+///        thread once the options are checked: while OpenVDB's module loads, when it loads now
+///        (the first call that needs it binds its symbols on one core, about 40 ms here); TBB may
+///        be used in it
 /// @throw LimitError if the estimated voxel count exceeds options.maxVoxels
 /// @throw std::invalid_argument if voxelSize or bandWidth is not positive
+/// @throw whatever alongside throws (after the load ends)
 std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain,
                                                          const VoxelizeOptions& options,
-                                                         VoxelizeStats* stats = nullptr);
+                                                         VoxelizeStats* stats = nullptr,
+                                                         const std::function<void()>& alongside = {});
 
 /// Signed distance read from the grid (negative inside), trilinearly interpolated; for tests.
 double sampleSignedDistance(const BoundaryDistance<3>& grid, const Vec<3>& x);
