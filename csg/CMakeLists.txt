@@ -17,5 +17,8 @@ target_link_libraries(wellspaced_csg PUBLIC TBB::tbb PRIVATE ${CMAKE_DL_LIBS})
 add_library(wellspaced_csg_openvdb MODULE src/voxelize_openvdb.cpp)
 target_include_directories(wellspaced_csg_openvdb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wellspaced_csg_openvdb PRIVATE OpenVDB::openvdb TBB::tbb)
+# No fused multiply-adds: the distance grid's vector lanes (AVX-512, which has them) must round
+# as its scalar reads (baseline x86-64, which has none) do, to the bit.
+target_compile_options(wellspaced_csg_openvdb PRIVATE -ffp-contract=off)
 set_target_properties(wellspaced_csg_openvdb PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(wellspaced_csg wellspaced_csg_openvdb)

@@ -285,7 +285,8 @@ TEST(Voxelize, BoxMinusSphere) {
       for (int k = 30; k <= 43; ++k) {
         const V3 x = voxel * v3(i, j, k);
         const double d = truth.signedDistance(x), g = sampleSignedDistance(grid, x);
-        if (d < 0.5 * voxel || g >= thin.stats.exteriorBandWidth) continue;
+        // Values within a float's rounding of the exterior band's width read clamped samples.
+        if (d < 0.5 * voxel || g >= thin.stats.exteriorBandWidth * (1 - 1e-6)) continue;
         ++outside;
         EXPECT_LE(g, d + 1e-6) << x[0] << "," << x[1] << "," << x[2];
         lowest = std::min(lowest, g / d);

@@ -40,6 +40,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -106,10 +108,19 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   double distance(const Vec<3>& x) const override { return clamped(signedDistance(x, threadCache())); }
 
   /// distance() at n points, the thread's cache found once (a call of __tls_get_addr in a
-  /// loaded module).
+  /// loaded module), 8 at a time in vector lanes where the processor has them (AVX-512F and
+  /// VL) and all 8 stencils lie in the cache's windows (a filter leaf's candidates mostly do):
+  /// the same values to the bit; the other groups one point at a time.
   void distances(const Vec<3>* x, std::size_t n, double* out) const override {
     ThreadCache& cache = threadCache();
-    for (std::size_t i = 0; i < n; ++i) out[i] = clamped(signedDistance(x[i], cache));
+    for (std::size_t first = 0; first < n; first += kLanes) {
+      const int group = int(std::min(kLanes, n - first));
+#if defined(__x86_64__) && defined(__GNUC__)
+      static const bool lanes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+      if (lanes && windowedDistancesAvx512(x + first, group, cache, out + first)) continue;
+#endif
+      for (int i = 0; i < group; ++i) out[first + i] = clamped(signedDistance(x[first + i], cache));
+    }
   }
 
   double reach() const override { return reach_; }
@@ -189,7 +200,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// no tree lookup and no straddling of the grid's leaf nodes, where a third of the samples
   /// took 8 accessor lookups. Measured on bench/run's graded scene with sizes halved (8.5M
   /// samples), 5 interleaved runs: the filter's drawing 0.956 -> 0.907 thread seconds. Either
-  /// way the same values (getValue's) and the same interpolation as BoxSampler::sample.
+  /// way the same values (getValue's) and the same interpolation (trilinear).
   double signedDistance(const Vec<3>& x) const { return signedDistance(x, threadCache()); }
 
  private:
@@ -229,15 +240,102 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
       if (!leaf) {
         float data[2][2][2];
         openvdb::tools::BoxSampler::getValues(data, cache.accessor(), key);
-        return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+        return trilinear(data, ijk - base.asVec3d());
       }
       v = leaf->buffer().data() + LeafNode::coordToOffset(key);
       dy = int(LeafNode::DIM);
       dx = dy * dy;
     }
     float data[2][2][2] = {{{v[0], v[1]}, {v[dy], v[dy + 1]}}, {{v[dx], v[dx + 1]}, {v[dx + dy], v[dx + dy + 1]}}};
-    return static_cast<double>(openvdb::tools::BoxSampler::trilinearInterpolation(data, ijk - base.asVec3d()));
+    return trilinear(data, ijk - base.asVec3d());
   }
+
+  /// @brief The trilinear interpolant of the 8 samples d[x][y][z] at the weights w (in [0, 1]):
+  /// BoxSampler::trilinearInterpolation's order (z, then y, then x), in double. OpenVDB's rounds
+  /// each of its 7 steps to float and back, a chain of 15 dependent conversions and operations
+  /// per sample; this one is as exact as its samples (measured on bench/run's graded scene, 11
+  /// interleaved runs: the filter's drawing 163 -> 155 thread ms). The file is compiled without
+  /// fused multiply-adds (-ffp-contract=off), so that the vector lanes of
+  /// windowedDistancesAvx512 round as this does.
+  static double trilinear(const float (&d)[2][2][2], const openvdb::Vec3d& w) {
+    const auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+    return lerp(lerp(lerp(d[0][0][0], d[0][0][1], w[2]), lerp(d[0][1][0], d[0][1][1], w[2]), w[1]),
+                lerp(lerp(d[1][0][0], d[1][0][1], w[2]), lerp(d[1][1][0], d[1][1][1], w[2]), w[1]), w[0]);
+  }
+
+  static constexpr std::size_t kLanes = 8;
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's AVX-512 conversion intrinsics start from _mm*_undefined_*(), which it then reports
+// as maybe uninitialized (its bug 105593).
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+  /// trilinear()'s lerp in 8 lanes.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m512d lerp(__m512d a, __m512d b, __m512d t) {
+    return _mm512_add_pd(a, _mm512_mul_pd(_mm512_sub_pd(b, a), t));
+  }
+
+  /// @brief distances() of up to 8 points in double lanes when every point lies within the grid's
+  /// index range and its voxel's block has a window in the cache: signedDistance's operations
+  /// lane by lane (the same floor, window index, samples and trilinear()), so the same values.
+  /// Leaves the cache as the scalar queries would: a query whose block has a window changes
+  /// nothing in it. @param n 1 to 8 @return false, with nothing written, where some point does
+  /// not qualify (its group then goes through signedDistance)
+  [[gnu::target("avx512f,avx512vl")]] bool windowedDistancesAvx512(const Vec<3>* x, int n, const ThreadCache& cache,
+                                                                   double* out) const {
+    static_assert(sizeof(Vec<3>) == 3 * sizeof(double), "points are 3 doubles apart");
+    const __mmask8 lanes = __mmask8((1u << n) - 1);
+    const __m256i firstCoordinate = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(3));
+    const __m256i one = _mm256_set1_epi32(1);
+    __m512d weight[3];
+    __m256i block[3];
+    __m256i window = _mm256_setzero_si256();  // windowOf(block)
+    __m256i sample = _mm256_setzero_si256();  // the sample's index in its window
+    for (int a = 0; a < 3; ++a) {
+      const __m512d ijk = _mm512_mul_pd(
+          _mm512_mask_i32gather_pd(_mm512_setzero_pd(), lanes, _mm256_add_epi32(firstCoordinate, _mm256_set1_epi32(a)),
+                                   x[0].c.data(), 8),
+          _mm512_set1_pd(invVoxel_));
+      if (_mm512_mask_cmp_pd_mask(lanes, _mm512_abs_pd(ijk), _mm512_set1_pd(kFar), _CMP_LT_OQ) != lanes) return false;
+      // floorOf: the truncation, less one where it rounded up.
+      const __m256i truncated = _mm512_cvttpd_epi32(ijk);
+      const __mmask8 roundedUp = _mm512_cmp_pd_mask(ijk, _mm512_cvtepi32_pd(truncated), _CMP_LT_OQ);
+      const __m256i base = _mm256_mask_sub_epi32(truncated, roundedUp, truncated, one);
+      weight[a] = _mm512_sub_pd(ijk, _mm512_cvtepi32_pd(base));
+      const __m256i key = _mm256_add_epi32(base, _mm256_set1_epi32(offset_[a]));
+      block[a] = _mm256_srai_epi32(key, kWindowShift);
+      window = _mm256_or_si256(window, _mm256_slli_epi32(_mm256_and_si256(block[a], one), a));
+      sample = _mm256_add_epi32(_mm256_mullo_epi32(sample, _mm256_set1_epi32(kWindowSide)),
+                                _mm256_sub_epi32(key, _mm256_slli_epi32(block[a], kWindowShift)));
+    }
+    // Every point's block must be the one its window holds.
+    for (int a = 0; a < 3; ++a) {
+      const __m256i held =
+          _mm256_permutexvar_epi32(window, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cache.blocks(a))));
+      if (_mm256_mask_cmpneq_epi32_mask(lanes, held, block[a]) != 0) return false;
+    }
+    sample = _mm256_add_epi32(sample, _mm256_mullo_epi32(window, _mm256_set1_epi32(kWindowValues)));
+    // The 8 samples from the voxel up, as signedDistance's data[x][y][z].
+    __m512d d[2][2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 2; ++k) {
+          const __m256i at = _mm256_add_epi32(sample, _mm256_set1_epi32((i * kWindowSide + j) * kWindowSide + k));
+          d[i][j][k] = _mm512_cvtps_pd(_mm256_mmask_i32gather_ps(_mm256_setzero_ps(), lanes, at, cache.values(), 4));
+        }
+    const __m512d value =
+        lerp(lerp(lerp(d[0][0][0], d[0][0][1], weight[2]), lerp(d[0][1][0], d[0][1][1], weight[2]), weight[1]),
+             lerp(lerp(d[1][0][0], d[1][0][1], weight[2]), lerp(d[1][1][0], d[1][1][1], weight[2]), weight[1]), weight[0]);
+    // clamped(): |value| < reach ? |value| : reach, which is minpd's rule.
+    _mm512_mask_storeu_pd(out, lanes, _mm512_min_pd(_mm512_abs_pd(value), _mm512_set1_pd(reach_)));
+    return true;
+  }
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
 
  private:
   using Accessor = openvdb::tree::ValueAccessor<const FloatTree, false>;
@@ -277,12 +375,10 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   static_assert(kIndexOffsetStep % kWindow == 0, "offsets keep the windows' partition of the band");
   static constexpr int kWindowShift = 1 + int(LeafNode::LOG2DIM);
 
-  /// The voxel values of the block of kWindow^3 voxels from origin, and one layer beyond on
-  /// each axis's upper side, x-major (as the leaf nodes' buffers).
-  struct Window {
-    openvdb::Coord block{std::numeric_limits<int>::min()};  ///< the block's coordinates (origin / kWindow)
-    std::vector<float> values;
-  };
+  /// A window: the voxel values of a block of kWindow^3 voxels and one layer beyond on each
+  /// axis's upper side, x-major (as the leaf nodes' buffers).
+  static constexpr int kWindowSide = kWindow + 1;
+  static constexpr int kWindowValues = kWindowSide * kWindowSide * kWindowSide;
 
   /// A thread's accessor of this grid and its windows: the accessor caches the nodes of its last
   /// lookups (the generator's queries come tile by tile, mostly from nodes just visited;
@@ -290,8 +386,21 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// Non-registered: no locking.
   class ThreadCache {
    public:
-    explicit ThreadCache(const FloatTree& tree) : accessor_(tree) {}
+    explicit ThreadCache(const FloatTree& tree) : accessor_(tree) {
+      for (auto& axis : blocks_) axis.fill(std::numeric_limits<std::int32_t>::min());
+    }
     const Accessor& accessor() const { return accessor_; }
+
+    /// The window of a block of kWindow^3 voxels (block = voxel >> kWindowShift): one of 8, by
+    /// the parity of the block's coordinates, so that a filter tile's queries (a block or two
+    /// across) never evict each other.
+    static int windowOf(const openvdb::Coord& block) {
+      return (block[0] & 1) | (block[1] & 1) << 1 | (block[2] & 1) << 2;
+    }
+    /// The windows' values, window w's from w * kWindowValues.
+    const float* values() const { return values_.data(); }
+    /// Axis a of the blocks the 8 windows hold (INT32_MIN: none).
+    const std::int32_t* blocks(int a) const { return blocks_[std::size_t(a)].data(); }
 
     /// The window value at voxel c (its 2^3 neighbours above lie in the same window), or
     /// nullptr where c's block has no window yet: a window is made for the kQueriesBeforeWindow-th
@@ -300,10 +409,8 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     /// a filter tile's make thousands per block.
     const float* sampleAt(const openvdb::Coord& c) {
       const openvdb::Coord block(c[0] >> kWindowShift, c[1] >> kWindowShift, c[2] >> kWindowShift);
-      // The 8 windows of a 2^3 group of blocks: a filter tile's queries (a block or two across)
-      // never evict each other.
-      Window& w = windows_[(block[0] & 1) | (block[1] & 1) << 1 | (block[2] & 1) << 2];
-      if (w.block != block) {
+      const int w = windowOf(block);
+      if (blocks_[0][w] != block[0] || blocks_[1][w] != block[1] || blocks_[2][w] != block[2]) {
         if (block != lastMiss_) {
           lastMiss_ = block;
           missesInRow_ = 0;
@@ -312,16 +419,17 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
         fill(w, block);
       }
       const int i = c[0] - block[0] * kWindow, j = c[1] - block[1] * kWindow, k = c[2] - block[2] * kWindow;
-      return w.values.data() + (i * (kWindow + 1) + j) * (kWindow + 1) + k;
+      return values_.data() + std::size_t(w) * kWindowValues + (i * kWindowSide + j) * kWindowSide + k;
     }
 
    private:
-    /// Copy the block's values and the layer beyond: the leaf nodes' buffers where the tree
-    /// has leaf nodes, else the one value (a tile's or the background) of the node's extent.
-    void fill(Window& w, const openvdb::Coord& block) {
-      constexpr int kSide = kWindow + 1, kDim = int(LeafNode::DIM);
-      w.block = block;
-      w.values.resize(std::size_t(kSide) * kSide * kSide);
+    /// Copy the block's values and the layer beyond into window w: the leaf nodes' buffers where
+    /// the tree has leaf nodes, else the one value (a tile's or the background) of the node's extent.
+    void fill(int w, const openvdb::Coord& block) {
+      constexpr int kSide = kWindowSide, kDim = int(LeafNode::DIM);
+      for (int a = 0; a < 3; ++a) blocks_[std::size_t(a)][std::size_t(w)] = block[a];
+      values_.resize(std::size_t(8) * kWindowValues);
+      float* const window = values_.data() + std::size_t(w) * kWindowValues;
       const openvdb::Coord origin(block[0] * kWindow, block[1] * kWindow, block[2] * kWindow);
       // Along an axis, the leaf nodes before kNodes - 1 cover the block, the last gives the
       // layer beyond (1 voxel).
@@ -331,7 +439,7 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
           for (int c = 0; c < kNodes; ++c) {
             const openvdb::Coord node = origin.offsetBy(a * kDim, b * kDim, c * kDim);
             const int ni = a < kNodes - 1 ? kDim : 1, nj = b < kNodes - 1 ? kDim : 1, nk = c < kNodes - 1 ? kDim : 1;
-            float* out = w.values.data() + (a * kDim * kSide + b * kDim) * kSide + c * kDim;
+            float* out = window + (a * kDim * kSide + b * kDim) * kSide + c * kDim;
             if (const LeafNode* leaf = accessor_.probeConstLeaf(node)) {
               const float* in = leaf->buffer().data();
               for (int i = 0; i < ni; ++i)
@@ -346,7 +454,8 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
     }
 
     Accessor accessor_;
-    std::array<Window, 8> windows_;
+    std::vector<float> values_;  ///< the 8 windows' values (allocated at the first window)
+    std::array<std::array<std::int32_t, 8>, 3> blocks_;  ///< by axis, then window
     static constexpr int kQueriesBeforeWindow = 4;
     openvdb::Coord lastMiss_{std::numeric_limits<int>::min()};  ///< the block of the last query without a window
     int missesInRow_ = 0;  ///< queries in a row from lastMiss_
