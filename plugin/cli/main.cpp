@@ -3,6 +3,7 @@
 #include <malloc.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,14 @@ int main(int argc, char** argv) {
   }
   try {
     for (const auto& run : commands)
-      if (const int code = run(); code >= 0) return code;
+      if (const int code = run(); code >= 0) {
+        // The command's files are committed and its objects gone: what exit would still do is
+        // run the static destructors (OpenVDB's module's, TBB's, which joins its workers), none
+        // of which leaves anything the system does not reclaim (measured: 1.3 ms of a run that
+        // loads OpenVDB).
+        std::fflush(nullptr);
+        std::_Exit(code);
+      }
   } catch (const wellspaced::InputError& e) {
     std::fprintf(stderr, "wellspaced: error: %s\n", e.what());
     return 1;
