@@ -493,6 +493,20 @@ class MinNode final : public SpacingField<D> {
     for (size_t i = 1; i < children_.size(); ++i) v = std::min(v, children_[i]->value(x));
     return v;
   }
+  /// Each child's values() over a chunk of the points, then their min in value()'s order: the
+  /// same values, and a `boundary` child reads its grid a batch at a time.
+  void values(const Vec<D>* x, std::size_t n, double* out) const override {
+    constexpr std::size_t kChunk = 64;
+    std::array<double, kChunk> child;
+    for (std::size_t first = 0; first < n; first += kChunk) {
+      const std::size_t m = std::min(kChunk, n - first);
+      children_[0]->values(x + first, m, out + first);
+      for (size_t c = 1; c < children_.size(); ++c) {
+        children_[c]->values(x + first, m, child.data());
+        for (std::size_t i = 0; i < m; ++i) out[first + i] = std::min(out[first + i], child[i]);
+      }
+    }
+  }
   Interval bounds(const AABB<D>& box) const override {
     Interval r{kInf, kInf};
     for (const auto& c : children_) {
