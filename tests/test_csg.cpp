@@ -214,6 +214,36 @@ TYPED_TEST(CsgTest, SignedBoundsAreSignedBoundPointByPoint) {
   }
 }
 
+TYPED_TEST(CsgTest, ContainsIsSignedBoundAtMostZero) {
+  // Random trees of every operator at random points, at points on their primitives' faces and
+  // spheres (where the values are 0 or a rounding from it), and a hair off them: contains(x)
+  // answers signedBound(x) <= 0 everywhere.
+  constexpr int D = TypeParam::value;
+  std::mt19937_64 rng(57 + D);
+  std::uniform_real_distribution<double> u(0, 1);
+  int onSurfaces = 0;
+  for (int t = 0; t < 300; ++t) {
+    const CsgDomain<D> dom(randomTree<D>(rng, t % 5));
+    for (int i = 0; i < 400; ++i) {
+      Vec<D> x = randomPoint<D>(rng, -1.2, 1.2);
+      if (i % 2) {
+        const CsgNode<D>& p = *dom.primitives()[rng() % dom.primitives().size()];
+        if (p.op == CsgOp::Box) {
+          const int axis = int(rng() % D);
+          x[axis] = rng() % 2 ? p.box.lo[axis] : p.box.hi[axis];
+        } else {
+          x = p.center + (p.radius / norm(x - p.center)) * (x - p.center);
+        }
+        for (int a = 0; a < D; ++a)
+          if (i % 4 == 3) x[a] = std::nextafter(x[a], u(rng) < 0.5 ? -2.0 : 2.0);
+        ++onSurfaces;
+      }
+      ASSERT_EQ(dom.contains(x), dom.signedBound(x) <= 0) << "tree " << t << " point " << i;
+    }
+  }
+  EXPECT_GT(onSurfaces, 50000);
+}
+
 TYPED_TEST(CsgTest, MembershipMatchesBruteForce) {
   constexpr int D = TypeParam::value;
   std::mt19937_64 rng(23 + D);

@@ -137,6 +137,39 @@ Decided<kPrimitive> nodeValue(const CsgNode<D>& n, const Vec<D>& x) {
   return decided<kPrimitive>(0, -1);
 }
 
+/// @brief Whether nodeValue<false>(n, x).value <= 0 (strict: < 0), for x of finite coordinates,
+/// as a predicate: the same comparisons of the same primitive values, but a difference reads its
+/// subtrahends only where its minuend holds x, a union stops at its first child that holds it,
+/// and a box needs no square root (its value is positive exactly where the sum of its squared
+/// excesses is). The filter asks for the membership of every candidate near the boundary.
+template <int D>
+bool nodeHolds(const CsgNode<D>& n, const Vec<D>& x, bool strict) {
+  switch (n.op) {
+    case CsgOp::Box: {
+      // boxSignedDistance: sqrt(outside) > 0 where outside > 0, else min(inside, 0).
+      double outside = 0, inside = -std::numeric_limits<double>::infinity();
+      for (int i = 0; i < D; ++i) {
+        const double d = std::max(n.box.lo[i] - x[i], x[i] - n.box.hi[i]);
+        if (d > 0) outside += d * d;
+        inside = std::max(inside, d);
+      }
+      return !(outside > 0) && (!strict || inside < 0);
+    }
+    case CsgOp::Sphere: {
+      const double value = primitiveDistance(n, x);
+      return strict ? value < 0 : value <= 0;
+    }
+    case CsgOp::Union:  // the min
+      return std::any_of(n.children.begin(), n.children.end(), [&](const auto& c) { return nodeHolds(c, x, strict); });
+    case CsgOp::Intersection:  // the max
+      return std::all_of(n.children.begin(), n.children.end(), [&](const auto& c) { return nodeHolds(c, x, strict); });
+    case CsgOp::Difference:  // max(first, -others): -d <= 0 where d is not < 0, -d < 0 where d is not <= 0
+      return nodeHolds(n.children.front(), x, strict) &&
+             std::none_of(n.children.begin() + 1, n.children.end(), [&](const auto& c) { return nodeHolds(c, x, !strict); });
+  }
+  return !strict;  // nodeValue's 0
+}
+
 /// nodeValue<false> at a batch of points (CsgDomain::signedBounds).
 template <int D>
 void nodeValues(const CsgNode<D>& node, const typename CsgDomain<D>::Batch& x,
@@ -190,6 +223,11 @@ CsgDomain<D>::CsgDomain(CsgNode<D> root) : root_(std::move(root)) {
 template <int D>
 double CsgDomain<D>::signedBound(const Vec<D>& x) const {
   return nodeValue<false>(root_, x).value;
+}
+
+template <int D>
+bool CsgDomain<D>::contains(const Vec<D>& x) const {
+  return nodeHolds(root_, x, false);
 }
 
 template <int D>

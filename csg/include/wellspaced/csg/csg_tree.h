@@ -56,8 +56,9 @@ class CsgDomain {
   /// The primitive (its primitiveId) whose signed distance signedBound(x) passes through the
   /// min/max expression: near the boundary, the primitive whose surface bounds the domain there.
   int decidingPrimitive(const Vec<D>& x) const;
-  /// Closed membership: signedBound(x) <= 0.
-  bool contains(const Vec<D>& x) const { return signedBound(x) <= 0; }
+  /// Closed membership: signedBound(x) <= 0, the same answer for every x of finite coordinates,
+  /// found with fewer primitives' values (a subtrahend only inside its minuend).
+  bool contains(const Vec<D>& x) const;
   /// Inside / Outside when the whole closed box is provably so, Boundary otherwise.
   BoxClass classify(const AABB<D>& box) const;
   /// A box that contains the domain (tight for the primitives, conservative under the operators).
