@@ -156,7 +156,16 @@ bool nodeHolds(const CsgNode<D>& n, const Vec<D>& x, bool strict) {
       return !(outside > 0) && (!strict || inside < 0);
     }
     case CsgOp::Sphere: {
-      const double value = primitiveDistance(n, x);
+      // The value sqrt(d2) - r has the sign of fl(sqrt(d2)) - r (a rounded difference keeps
+      // its sign), and fl(sqrt(d2)) is within half an ulp of sqrt(d2): where d2 and r^2 (rounded
+      // both) differ by more than 1e-12 of r^2, they decide the sign alone, without the square
+      // root; r^2 is kept well above the smallest normal double, where it rounds no coarser.
+      const double d2 = squaredNorm(x - n.center), r2 = n.radius * n.radius;
+      if (r2 > 1e-280) {
+        if (d2 < r2 * (1 - 1e-12)) return true;
+        if (d2 > r2 * (1 + 1e-12)) return false;
+      }
+      const double value = std::sqrt(d2) - n.radius;
       return strict ? value < 0 : value <= 0;
     }
     case CsgOp::Union:  // the min
