@@ -203,10 +203,11 @@ std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& do
     BandChunks blocks = analyticBandBlocks(domain, plan, true);
     return module->gridOfPlan(domain, plan, &blocks, stats);
   }
-  // The first load binds OpenVDB's symbols on one core (about 40 ms here) while the band's values
-  // take the other, on this thread alone (the work alongside shares the cores with the loader),
-  // then the work alongside. bench/run's graded scene, 8 interleaved runs: voxelizeDomain 61 ->
-  // 54 ms (the band, 6 to 12 ms, ends before the load), the seeds the same bytes.
+  // The first load binds OpenVDB's symbols on one core (about 40 ms here). Meanwhile this thread
+  // computes the band's values, without TBB's threads, then does the work alongside, which shares
+  // the cores with the loader. bench/run's graded scene, 8 interleaved runs: voxelizeDomain 61 ->
+  // 54 ms (the band, 6 to 12 ms, ends before the load), the seeds the same bytes; with the
+  // boundary pass alongside, 9 interleaved runs: the process 293 -> 273 ms.
   std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
   BandChunks blocks = analyticBandBlocks(domain, plan, false);
   if (alongside) alongside();

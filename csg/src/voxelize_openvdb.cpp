@@ -113,10 +113,12 @@ class VdbBoundaryDistance final : public BoundaryDistance<3> {
   /// the same values to the bit; the other groups one point at a time.
   void distances(const Vec<3>* x, std::size_t n, double* out) const override {
     ThreadCache& cache = threadCache();
+#if defined(__x86_64__) && defined(__GNUC__)
+    static const bool lanes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#endif
     for (std::size_t first = 0; first < n; first += kLanes) {
       const int group = int(std::min(kLanes, n - first));
 #if defined(__x86_64__) && defined(__GNUC__)
-      static const bool lanes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
       if (lanes && windowedDistancesAvx512(x + first, group, cache, out + first)) continue;
 #endif
       for (int i = 0; i < group; ++i) out[first + i] = clamped(signedDistance(x[first + i], cache));
