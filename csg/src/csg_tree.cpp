@@ -7,16 +7,29 @@ namespace wellspaced {
 
 namespace {
 
+/// Where x lies against a box: the squared distance to it (0 unless x is outside) and the largest
+/// signed excess over its faces (minus the distance to the nearest face inside).
+struct BoxExcess {
+  double outside2 = 0;
+  double inside = -std::numeric_limits<double>::infinity();
+};
+
+template <int D>
+BoxExcess boxExcess(const AABB<D>& b, const Vec<D>& x) {
+  BoxExcess e;
+  for (int i = 0; i < D; ++i) {
+    const double d = std::max(b.lo[i] - x[i], x[i] - b.hi[i]);
+    if (d > 0) e.outside2 += d * d;
+    e.inside = std::max(e.inside, d);
+  }
+  return e;
+}
+
 template <int D>
 double boxSignedDistance(const AABB<D>& b, const Vec<D>& x) {
   // Outside: Euclidean distance to the box; inside: minus the distance to the nearest face.
-  double outside = 0, inside = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < D; ++i) {
-    const double d = std::max(b.lo[i] - x[i], x[i] - b.hi[i]);
-    if (d > 0) outside += d * d;
-    inside = std::max(inside, d);
-  }
-  return outside > 0 ? std::sqrt(outside) : std::min(inside, 0.0);
+  const BoxExcess e = boxExcess(b, x);
+  return e.outside2 > 0 ? std::sqrt(e.outside2) : std::min(e.inside, 0.0);
 }
 
 template <int D>
@@ -146,14 +159,9 @@ template <int D>
 bool nodeHolds(const CsgNode<D>& n, const Vec<D>& x, bool strict) {
   switch (n.op) {
     case CsgOp::Box: {
-      // boxSignedDistance: sqrt(outside) > 0 where outside > 0, else min(inside, 0).
-      double outside = 0, inside = -std::numeric_limits<double>::infinity();
-      for (int i = 0; i < D; ++i) {
-        const double d = std::max(n.box.lo[i] - x[i], x[i] - n.box.hi[i]);
-        if (d > 0) outside += d * d;
-        inside = std::max(inside, d);
-      }
-      return !(outside > 0) && (!strict || inside < 0);
+      // boxSignedDistance: sqrt(outside2) > 0 where outside2 > 0, else min(inside, 0).
+      const BoxExcess e = boxExcess(n.box, x);
+      return !(e.outside2 > 0) && (!strict || e.inside < 0);
     }
     case CsgOp::Sphere: {
       // The value sqrt(d2) - r has the sign of fl(sqrt(d2)) - r (a rounded difference keeps

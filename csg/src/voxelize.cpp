@@ -185,33 +185,25 @@ std::uint64_t estimateBandVoxels(const CsgDomain<3>& domain, double voxelSize, d
 std::shared_ptr<const BoundaryDistance<3>> voxelizeDomain(const CsgDomain<3>& domain, const VoxelizeOptions& options,
                                                          VoxelizeStats* stats, const std::function<void()>& alongside) {
   const BandPlan plan = planBand(domain, options);
+  const bool analytic = plan.method == VoxelizeMethod::Analytic;
   const VoxelizeModule* module = loadedModule.load(std::memory_order_acquire);
-  if (module) {
-    if (alongside) alongside();
-  } else {
-    // TBB's first use opens libraries of its own with dlopen, which would wait for the loader's
-    // lock until the load ends: it comes first when the work alongside may use TBB.
-    if (alongside) tbb::parallel_for(0, 2, [](int) {});
-  }
-  if (plan.method == VoxelizeMethod::Mesh) {
-    if (module) return module->gridOfPlan(domain, plan, nullptr, stats);
-    std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
-    if (alongside) alongside();
-    return loading.get()->gridOfPlan(domain, plan, nullptr, stats);
-  }
-  if (module) {
-    BandChunks blocks = analyticBandBlocks(domain, plan, true);
-    return module->gridOfPlan(domain, plan, &blocks, stats);
-  }
   // The first load binds OpenVDB's symbols on one core (about 40 ms here). Meanwhile this thread
-  // computes the band's values, without TBB's threads, then does the work alongside, which shares
-  // the cores with the loader. bench/run's graded scene, 8 interleaved runs: voxelizeDomain 61 ->
-  // 54 ms (the band, 6 to 12 ms, ends before the load), the seeds the same bytes; with the
+  // computes the analytic band's values, without TBB's threads, then does the work alongside,
+  // which shares the cores with the loader. TBB's first use opens libraries of its own with
+  // dlopen, which would wait for the loader's lock until the load ends: it comes first when the
+  // work alongside may use TBB. bench/run's graded scene, 8 interleaved runs: voxelizeDomain
+  // 61 -> 54 ms (the band, 6 to 12 ms, ends before the load), the seeds the same bytes; with the
   // boundary pass alongside, 9 interleaved runs: the process 293 -> 273 ms.
-  std::future<const VoxelizeModule*> loading = std::async(std::launch::async, [] { return &openVdb(); });
-  BandChunks blocks = analyticBandBlocks(domain, plan, false);
+  std::future<const VoxelizeModule*> loading;
+  if (!module) {
+    if (alongside) tbb::parallel_for(0, 2, [](int) {});
+    loading = std::async(std::launch::async, [] { return &openVdb(); });
+  }
+  BandChunks blocks;
+  if (analytic) blocks = analyticBandBlocks(domain, plan, module != nullptr);
   if (alongside) alongside();
-  return loading.get()->gridOfPlan(domain, plan, &blocks, stats);
+  if (!module) module = loading.get();
+  return module->gridOfPlan(domain, plan, analytic ? &blocks : nullptr, stats);
 }
 
 double sampleSignedDistance(const BoundaryDistance<3>& grid, const Vec<3>& x) {
