@@ -133,6 +133,11 @@ PlummerTermReport plummerTermReport(const PlummerTerm& term, const AABB<D>& doma
   return r;
 }
 
+/// The generation's random seed: the option's, else the scene's.
+std::uint64_t generationSeed(const Scene& scene, const GenerateOptions& options) {
+  return options.seed ? *options.seed : scene.generator.seed;
+}
+
 /// The grids, alpha and the scale. @param alongside as prepareGrid's
 /// @param[out] grid optional: prepareGrid's result
 template <int D>
@@ -140,7 +145,7 @@ Report prepareIn(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions
                  const std::function<void()>& alongside = {},
                  std::shared_ptr<const BoundaryDistance<3>>* grid = nullptr) {
   Report report;
-  report.seed = options.seed ? *options.seed : scene.generator.seed;
+  report.seed = generationSeed(scene, options);
   report.threads = options.threads;
   report.gapFilling = scene.generator.gapFilling;
   report.beta = scene.generator.beta;
@@ -219,13 +224,16 @@ struct BoundaryPass {
   BoundaryReport report;
   BoundarySeeds seeds;
 
-  /// @param field the formula, its `boundary` terms bound to distanceOnTheBoundary() (if any)
-  void run(const SceneGeometry<3>& geometry, const SpacingField<3>& field, double passScale, std::uint64_t seed,
-           double ratio, const GenerateOptions& options) {
+  /// The pass reads the formula's `boundary` terms through distanceOnTheBoundary(); they are
+  /// bound to `distance` (the grid, or null before it) after it.
+  void run(const SceneGeometry<3>& geometry, SpacingField<3>& field, double passScale, std::uint64_t seed,
+           double ratio, const GenerateOptions& options, const std::shared_ptr<const BoundaryDistance<3>>& distance) {
     if (options.progress) options.progress("boundary", 0);
     report = {};
     report.ratio = ratio;
+    field.bindBoundary(distanceOnTheBoundary());
     seeds = placeBoundarySeeds(*geometry.domain, field, passScale / ratio, seed, options.threads, report);
+    field.bindBoundary(distance);
     report.conform = true;
     scale = passScale;
     if (options.progress) options.progress("boundary", 1);
@@ -238,7 +246,7 @@ template <int D>
 Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const GenerateOptions& options) {
   Generation<D> g;
   SpacingField<D>& field = *geometry.spacing;
-  const std::uint64_t seed = options.seed ? *options.seed : scene.generator.seed;
+  const std::uint64_t seed = generationSeed(scene, options);
   const double ratio = scene.generator.boundaryRatio;
   const bool conform = D == 3 && scene.generator.conform;
   BoundaryPass pass;
@@ -253,8 +261,7 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
       alongside = [&] {
         field.bindBoundary(nullptr);
         refuseAbovePointLimit(*geometry.domain, field, 1.0, options.maxPoints, options.threads);
-        field.bindBoundary(distanceOnTheBoundary());
-        pass.run(geometry, field, 1.0, seed, ratio, options);
+        pass.run(geometry, field, 1.0, seed, ratio, options, nullptr);
         pass.report.alongsideGrid = true;
       };
   }
@@ -262,22 +269,19 @@ Generation<D> prepareGeneration(Scene& scene, SceneGeometry<D>& geometry, const 
   g.report = prepareIn(scene, geometry, options, alongside, &grid);
   Report& report = g.report;
   if constexpr (D == 3) {
-    if (conform && pass.scale != report.scale) {
-      // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
-      refuseAbovePointLimit(*geometry.domain, field, report.scale, options.maxPoints, options.threads);
-      if (grid) field.bindBoundary(distanceOnTheBoundary());
-      pass.run(geometry, field, report.scale, seed, ratio, options);
-      if (grid) field.bindBoundary(grid);
-    }
-  }
-  if (conform) {
-    if constexpr (D == 3) {
+    if (conform) {
+      if (pass.scale != report.scale) {
+        // Before the boundary pass; the generator checks again for its own callers (a cheap cover).
+        refuseAbovePointLimit(*geometry.domain, field, report.scale, options.maxPoints, options.threads);
+        pass.run(geometry, field, report.scale, seed, ratio, options, grid);
+      }
       report.boundary = std::move(pass.report);
       g.fixed = std::move(pass.seeds.seeds);
       g.fixedDimension = std::move(pass.seeds.dimension);
       g.fixedSurfaces = std::move(pass.seeds.surfaces);
     }
-  } else {
+  }
+  if (!conform) {
     report.boundary.ratio = ratio;
     report.boundary.skipped =
         D == 3 ? "generator.conform is false" : "the boundary pass exists for dimension 3 only";
